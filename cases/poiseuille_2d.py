@@ -1,0 +1,106 @@
+"""2D plane Poiseuille flow: fluid between plates at z = 0 and z = L, periodic in x,
+driven from rest by a body force F along x.
+
+Reference: the start-up series solution of Morris et al. (1997), eq. 23
+(sphdem.analytic.poiseuille), u_max = F L^2 / (8 nu), Re = u_max L / nu. summary.json
+reports the L-infinity and L2 errors (relative to u_max) of the layer-averaged velocity
+profile against the series at the final time, the same at each sampled time of the
+start-up (line probe across the gap), and the wall shear stress against mu du/dz.
+"""
+import numpy as np
+
+from sphdem import Fluid, Plane, Scene
+from sphdem.analytic import layer_profile, poiseuille, profile_errors
+
+PARAMS = {
+    "Re": (1.0, "Reynolds number u_max L / nu"),
+    "L": (1e-3, "gap between the plates (m)"),
+    "nu": (1e-6, "kinematic viscosity (m^2/s)"),
+    "n_gap": (20, "particles across the gap (L / dp)"),
+    "n_length": (10, "particles along the periodic length"),
+    "t_visc": (1.0, "end time in units of L^2 / nu"),
+    "wall": ("mdbc", "wall model: dbc or mdbc"),
+    "wall_layers": (0, "wall particle layers; 0 = enough to cover 2h"),
+    "shifting": ("none", "shifting model"),
+    "diffusion": ("fourtakas", "density diffusion model"),
+    "dt_viscous": (True, "use the viscous time-step criterion dt3"),
+    "c0": (0.0, "sound speed (m/s); 0 = choose from the scene"),
+    "coefh": (1.0, "h = coefh sqrt(2) dp"),
+    "frames": (10, "number of output frames"),
+}
+
+
+def umax(p):
+    return p["Re"] * p["nu"] / p["L"]
+
+
+def force(p):
+    return 8.0 * p["nu"] * umax(p) / p["L"] ** 2
+
+
+def build(p):
+    L, nu = p["L"], p["nu"]
+    dp = L / p["n_gap"]
+    lx = p["n_length"] * dp
+    s = Scene(dim=2, dp=dp, coefh=p["coefh"], gravity=(0, 0, 0), body_force=(force(p), 0, 0),
+              fluid=Fluid(rho0=1000.0, nu=nu, c0=p["c0"] or None))
+    s.set_periodic("x", 0.0, lx)
+    from sphdem import Box
+    s.add_fluid(Box((0, 0, 0), (lx, 0, L)))
+    layers = p["wall_layers"] or None
+    s.add_wall(Plane((0, 0, 0), (0, 0, 1), (0, 0, 0), (lx, 0, 0)), name="bottom",
+               model=p["wall"], layers=layers)
+    s.add_wall(Plane((0, 0, L), (0, 0, -1), (0, 0, L), (lx, 0, L)), name="top",
+               model=p["wall"], layers=layers)
+    s.velocity_scale = umax(p)
+    s.length_scale = L
+    s.shifting = p["shifting"]
+    s.diffusion = p["diffusion"]
+    s.dt_viscous = p["dt_viscous"]
+    s.t_end = p["t_visc"] * L * L / nu
+    s.output_interval = s.t_end / p["frames"]
+    s.probe_interval = s.t_end / 50
+    s.add_line_probe("gap", (lx / 2, 0, 0.5 * dp), (lx / 2, 0, L - 0.5 * dp), p["n_gap"])
+    return s
+
+
+def channel_report(run, reference, scale):
+    """Errors of the layer-averaged profile at the end and of the probe line over time;
+    `reference(z, t)` is the series solution."""
+    p = run.case_params
+    L = p["L"]
+    dp = L / p["n_gap"]
+    pos = run.fluid("pos")
+    zm, um = layer_profile(pos[:, 1], run.fluid("vel")[:, 0], dp)
+    t = run.state.time
+    uref = reference(zm, t)
+    linf, l2 = profile_errors(um, uref, scale)
+    line = run.probes["gap"]
+    zl = np.linspace(0.5 * dp, L - 0.5 * dp, p["n_gap"])
+    startup = []
+    for i, ti in enumerate(line["t"]):
+        if ti <= 0:
+            continue
+        us = np.array([line[f"ux_{k}"][i] for k in range(p["n_gap"])])
+        startup.append([float(ti), profile_errors(us, reference(zl, ti), scale)[0]])
+    return {
+        "linf_error_rel": linf, "l2_error_rel": l2, "u_scale": scale,
+        "profile_z": zm.tolist(), "profile_u": um.tolist(), "profile_ref": uref.tolist(),
+        "startup_linf_rel": startup,
+        "startup_max_linf_rel": max(e for _, e in startup) if startup else None,
+    }
+
+
+def evaluate(run):
+    p = run.case_params
+    L, nu, F = p["L"], p["nu"], force(p)
+    out = {"reference": "plane Poiseuille start-up series, Morris et al. (1997) eq. 23"}
+    out.update(channel_report(run, lambda z, t: poiseuille(z, t, F, nu, L), umax(p)))
+    # wall shear stress: force per unit length of wall vs mu du/dz at the wall
+    f = run.probes["wall_forces"]
+    lx = p["n_length"] * L / p["n_gap"]
+    late = f["t"] >= 0.9 * f["t"][-1]
+    tau = float(np.mean(f["bottom_Fx"][late])) / lx
+    tau_ref = 1000.0 * nu * F * L / (2 * nu)  # mu du/dz at z = 0 (steady)
+    out.update(wall_shear=tau, wall_shear_ref=tau_ref, wall_shear_rel_error=(tau - tau_ref) / tau_ref)
+    return out

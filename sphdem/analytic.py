@@ -1,0 +1,77 @@
+"""Analytical and published references the cases are measured against (METHOD.md
+section 10), and the small measurement helpers that compare a run with them."""
+import os
+
+import numpy as np
+
+
+def poiseuille(z, t, force, nu, gap, nterms=200):
+    """Plane Poiseuille start-up between plates at z = 0 and z = gap, driven from rest by
+    the body force `force` (Morris et al. 1997, eq. 23)."""
+    z = np.asarray(z, float)
+    u = force * z * (gap - z) / (2.0 * nu)
+    if np.isinf(t):
+        return u
+    for n in range(nterms):
+        k = 2 * n + 1
+        u -= (4.0 * force * gap ** 2 / (nu * np.pi ** 3 * k ** 3)
+              * np.sin(k * np.pi * z / gap) * np.exp(-(k * np.pi) ** 2 * nu * t / gap ** 2))
+    return u
+
+
+def couette(z, t, v0, nu, gap, nterms=400):
+    """Couette start-up: plate at z = gap set moving at v0 at t = 0 (Morris et al. 1997)."""
+    z = np.asarray(z, float)
+    u = v0 * z / gap
+    if np.isinf(t):
+        return u
+    for n in range(1, nterms + 1):
+        u += (2.0 * v0 / (n * np.pi) * (-1) ** n * np.sin(n * np.pi * z / gap)
+              * np.exp(-nu * n ** 2 * np.pi ** 2 * t / gap ** 2))
+    return u
+
+
+def nusselt_film(z, g_along, nu, depth):
+    """Uniform viscous film of `depth` on a slope (Nusselt): u = (g sin(theta)/nu)(h z - z^2/2)."""
+    z = np.asarray(z, float)
+    return g_along / nu * (depth * z - 0.5 * z ** 2)
+
+
+def hydrostatic_pressure(z, rho0, g, height):
+    return rho0 * g * (height - np.asarray(z, float))
+
+
+def martin_moyce(path=None):
+    """Martin & Moyce (1952) surge front, aspect 2: dict series -> (T, Z) arrays."""
+    if path is None:
+        here = os.path.dirname(os.path.abspath(__file__))
+        candidates = [os.path.join(here, "..", "cases", "reference", "dambreak_martin_moyce_1952.csv"),
+                      os.path.join(here, "..", "..", "shared", "reference", "dambreak_martin_moyce_1952.csv")]
+        path = next((c for c in candidates if os.path.exists(c)), candidates[0])
+    out = {}
+    with open(path) as f:
+        for line in f:
+            if line.startswith("#") or line.startswith("series") or not line.strip():
+                continue
+            s, t, z = line.strip().split(",")
+            out.setdefault(s, ([], []))
+            out[s][0].append(float(t))
+            out[s][1].append(float(z))
+    return {k: (np.array(v[0]), np.array(v[1])) for k, v in out.items()}, os.path.abspath(path)
+
+
+def layer_profile(z, u, dp, z0=0.0):
+    """Mean of u over each particle layer [z0 + i dp, z0 + (i+1) dp): returns (z_mid, mean).
+    Averaging along the periodic direction removes particle noise, not bias."""
+    z = np.asarray(z, float)
+    idx = np.floor((z - z0) / dp).astype(int)
+    keys = np.unique(idx)
+    zm = z0 + (keys + 0.5) * dp
+    um = np.array([u[idx == k].mean() for k in keys])
+    return zm, um
+
+
+def profile_errors(u_sim, u_ref, scale):
+    """L-infinity and L2 errors of a profile relative to `scale` (e.g. u_max)."""
+    e = np.asarray(u_sim) - np.asarray(u_ref)
+    return float(np.max(np.abs(e)) / scale), float(np.sqrt(np.mean(e ** 2)) / scale)

@@ -1,0 +1,233 @@
+"""Scene -> State: lays the particles, checks the geometry, chooses c0 and the time-step
+parameters. What the scene does not declare costs nothing: no walls -> no wall arrays in
+the passes, no mDBC walls -> no mDBC pass."""
+import math
+
+import numpy as np
+
+from .fluid.eos import density_from_pressure, tait_b
+from .geometry import SceneError, fill_region, project, wall_particles
+from .kinds import FLUID, WALL_DBC, WALL_MDBC
+from .scene import AXES
+from .state import new_state
+from .stepper import StepParams
+
+DELTA = 0.01  # allowed relative density variation in Morris et al. (1997) c0 criteria
+
+
+def _periodic_columns(scene):
+    """Per array column: (lo, hi) of a periodic axis, or None."""
+    cols = [None] * scene.dim
+    for axis, rng in scene.periodic.items():
+        col = scene.axis_index(AXES[axis])
+        cols[col] = rng
+    return cols
+
+
+def _lattice_keys(p, dp, origin):
+    return np.round((p - origin) / dp - 0.5).astype(np.int64)
+
+
+def _unique_rows(p, dp, origin):
+    keys = _lattice_keys(p, dp, origin)
+    _, idx = np.unique(keys, axis=0, return_index=True)
+    return np.sort(idx)
+
+
+def wall_layers(scene, wall):
+    if wall.layers is not None:
+        return wall.layers
+    return int(math.ceil(2.0 * scene.h / scene.dp - 1e-9))
+
+
+def build(scene):
+    """Returns (StepParams, State, info dict)."""
+    scene.validate()
+    dim, dp = scene.dim, scene.dp
+    origin = project(scene.origin, dim)
+    pcols = _periodic_columns(scene)
+
+    # fluid
+    fpos, fvel = [], []
+    for i, region in enumerate(scene.fluid_regions):
+        shape = region.shape.bind(dim)
+        pts = fill_region(shape, dp, origin, pcols)
+        if pts.size == 0:
+            raise SceneError(f"fluid region {i} ({shape.describe()}) holds no particle at "
+                             f"dp={dp}: enlarge it or refine dp")
+        fpos.append(pts)
+        fvel.append(np.repeat(project(region.velocity, dim)[None], len(pts), axis=0))
+    fpos = np.concatenate(fpos)
+    fvel = np.concatenate(fvel)
+    keep = _unique_rows(fpos, dp, origin)
+    fpos, fvel = fpos[keep], fvel[keep]
+
+    # walls
+    wpos, wnorm, wid, wkind, wslip = [], [], [], [], []
+    bound = []
+    for i, wall in enumerate(scene.walls):
+        shape = wall.shape.bind(dim)
+        bound.append(shape)
+        depth = wall_layers(scene, wall) * dp
+        pts, nrm = wall_particles(shape, dp, depth, origin, pcols)
+        if pts.size == 0:
+            raise SceneError(f"wall '{wall.name}' ({shape.describe()}) holds no particle at "
+                             f"dp={dp}: check its extent")
+        inside = shape.signed_distance(fpos) < 0.0
+        if inside.any():
+            bad = fpos[inside]
+            raise SceneError(f"a fluid region overlaps wall '{wall.name}' ({shape.describe()}): "
+                             f"{int(inside.sum())} fluid particles lie inside it, e.g. at "
+                             f"{np.round(bad[0], 6).tolist()}; shrink or move the fluid region "
+                             f"so it ends at the wall surface")
+        wpos.append(pts)
+        wnorm.append(nrm)
+        wid.append(np.full(len(pts), i, dtype=np.int32))
+        wkind.append(np.full(len(pts), WALL_MDBC if wall.model == "mdbc" else WALL_DBC,
+                             dtype=np.int8))
+        wslip.append(np.full(len(pts), 1 if wall.slip == "noslip" else 0, dtype=np.uint8))
+    if wpos:
+        wpos = np.concatenate(wpos)
+        wnorm = np.concatenate(wnorm)
+        wid = np.concatenate(wid)
+        wkind = np.concatenate(wkind)
+        wslip = np.concatenate(wslip)
+        keep = _unique_rows(wpos, dp, origin)  # overlapping walls: first wall wins
+        wpos, wnorm, wid, wkind, wslip = (a[keep] for a in (wpos, wnorm, wid, wkind, wslip))
+    else:
+        wpos = np.zeros((0, dim))
+        wnorm = np.zeros((0, dim))
+        wid = np.zeros(0, np.int32)
+        wkind = np.zeros(0, np.int8)
+        wslip = np.zeros(0, np.uint8)
+
+    # domain
+    allpos = np.concatenate([fpos, wpos])
+    h = scene.h
+    gravity = project(scene.gravity, dim)
+    body = project(scene.body_force, dim)
+    periodic = np.array([c is not None for c in pcols])
+    if scene.domain is not None:
+        dlo, dhi = project(scene.domain[0], dim), project(scene.domain[1], dim)
+        out = np.any((fpos < dlo) | (fpos > dhi), axis=1)
+        if out.any():
+            raise SceneError(f"{int(out.sum())} fluid particles lie outside the domain "
+                             f"{dlo.tolist()} - {dhi.tolist()}, e.g. at {fpos[out][0].tolist()}; "
+                             f"enlarge scene.domain or move the fluid region")
+    else:
+        dlo = allpos.min(axis=0) - 2.0 * h
+        dhi = allpos.max(axis=0) + 2.0 * h
+        g_np = np.where(periodic, 0.0, gravity)
+        if np.linalg.norm(g_np) > 0:
+            # headroom against gravity for splashes: the fluid's own extent
+            up = -g_np / np.linalg.norm(g_np)
+            ext = fpos.max(axis=0) - fpos.min(axis=0)
+            room = float(np.abs(ext @ up)) + 2.0 * h
+            dhi = dhi + np.maximum(up, 0) * room
+            dlo = dlo + np.minimum(up, 0) * room
+    for k, c in enumerate(pcols):
+        if c is not None:
+            dlo[k], dhi[k] = c
+
+    # sound speed
+    fluid = scene.fluid
+    info = choose_sound_speed(scene, fpos, gravity, body, periodic)
+    c0 = info["c0"]
+    b = tait_b(c0, fluid.rho0, fluid.gamma)
+
+    # initial density: hydrostatic along the gravity component normal to periodic axes
+    rho_f = np.full(len(fpos), fluid.rho0)
+    rho_w = np.full(len(wpos), fluid.rho0)
+    g_np = np.where(periodic, 0.0, gravity)
+    gn = np.linalg.norm(g_np)
+    if gn > 0:
+        down = g_np / gn
+        top = float((fpos @ down).min())
+        depth_f = fpos @ down - top
+        rho_f = density_from_pressure(fluid.rho0 * gn * depth_f, fluid.rho0, b, fluid.gamma)
+        if len(wpos):
+            depth_w = np.maximum(wpos @ down - top, 0.0)
+            rho_w = density_from_pressure(fluid.rho0 * gn * depth_w, fluid.rho0, b, fluid.gamma)
+
+    n_f, n_w = len(fpos), len(wpos)
+    pos = np.concatenate([fpos, wpos])
+    vel = np.concatenate([fvel, np.zeros((n_w, dim))])
+    rho = np.concatenate([rho_f, rho_w])
+    mass = np.full(n_f + n_w, fluid.rho0 * dp ** dim)
+    kind = np.concatenate([np.full(n_f, FLUID, np.int8), wkind])
+    wall_id = np.concatenate([np.full(n_f, -1, np.int32), wid])
+    normal = np.concatenate([np.zeros((n_f, dim)), wnorm])
+    noslip = np.concatenate([np.zeros(n_f, np.uint8), wslip])
+    state = new_state(pos, vel, rho, mass, kind, wall_id, normal, noslip)
+
+    nu = fluid.nu if scene.viscosity in ("laminar", "laminar+artificial") else 0.0
+    art = scene.artificial_alpha if scene.viscosity in ("artificial", "laminar+artificial") else 0.0
+    wall_vel = tuple(_wall_velocity_fn(w, dim) for w in scene.walls)
+    params = StepParams(
+        dim=dim, dp=dp, h=h, rho0=fluid.rho0, c0=c0, tait_b=b, gamma=fluid.gamma, nu=nu,
+        gravity=gravity, body_force=body, domain_lo=dlo, domain_hi=dhi, periodic=periodic,
+        art_alpha=art,
+        delta_phi=0.0 if scene.diffusion == "none" else scene.delta_phi,
+        hydrostatic_ddt=scene.diffusion == "fourtakas",
+        shifting=scene.shifting == "lind", shift_a=scene.shift_a, cfl=scene.cfl,
+        visc_lambda=scene.visc_lambda, dt_viscous=scene.dt_viscous, dt_fixed=scene.dt_fixed,
+        density_band=scene.density_band, wall_velocity=wall_vel)
+    info.update(n_fluid=n_f, n_wall=n_w, n_particles=n_f + n_w, h=h, dp=dp, dim=dim,
+                domain_lo=dlo.tolist(), domain_hi=dhi.tolist(),
+                wall_layers={w.name: wall_layers(scene, w) for w in scene.walls})
+    return params, state, info
+
+
+def _wall_velocity_fn(wall, dim):
+    if wall.velocity is None:
+        return None
+    return lambda t, w=wall: project(w.velocity_at(t), dim)
+
+
+def choose_sound_speed(scene, fpos, gravity, body, periodic):
+    """c0 = max(10 U, sqrt(nu U/(L delta)), sqrt(F L/delta)), delta = 0.01 (Morris et al.
+    1997), with U the velocity scale and L the length scale; a given c0 must be >= 10 U."""
+    fluid = scene.fluid
+    ext = fpos.max(axis=0) - fpos.min(axis=0) + scene.dp
+    nonper = ext[~periodic] if (~periodic).any() else ext
+    length = scene.length_scale or float(nonper.min())
+    g_np = np.where(periodic, 0.0, gravity)
+    drive = np.where(periodic, gravity, 0.0) + body
+    if scene.velocity_scale is not None:
+        u = float(scene.velocity_scale)
+        source = "given"
+    else:
+        gn = np.linalg.norm(g_np)
+        height = float(np.abs(ext @ (g_np / gn))) if gn > 0 else 0.0
+        candidates = {"gravity": math.sqrt(2.0 * gn * height)}
+        if fluid.nu > 0:
+            candidates["body_force"] = float(np.linalg.norm(drive)) * length ** 2 / (2.0 * fluid.nu)
+        speeds = [np.linalg.norm(w.velocity_at(t)) for w in scene.walls
+                  for t in np.linspace(0.0, scene.t_end, 11)]
+        candidates["walls"] = max(speeds, default=0.0)
+        candidates["initial"] = max((np.linalg.norm(r.velocity) for r in scene.fluid_regions),
+                                    default=0.0)
+        source = max(candidates, key=candidates.get)
+        u = candidates[source]
+        if u <= 0:
+            raise SceneError("the scene has no velocity scale (no gravity, body force, wall "
+                             "motion or initial velocity): set scene.velocity_scale or "
+                             "fluid.c0")
+    force = float(np.linalg.norm(gravity + body))
+    needs = {"mach": 10.0 * u,
+             "viscous": math.sqrt(fluid.nu * u / (length * DELTA)),
+             "body_force": math.sqrt(force * length / DELTA)}
+    if fluid.c0 is None:
+        c0 = max(needs.values())
+        why = max(needs, key=needs.get)
+    else:
+        c0 = float(fluid.c0)
+        why = "given"
+        if c0 < 10.0 * u:
+            raise SceneError(f"fluid c0={c0:g} m/s is below 10 x the scene's velocity scale "
+                             f"U={u:.4g} m/s ({source}): weak compressibility needs c0 >= "
+                             f"{10 * u:.4g}; raise c0 or set c0=None to choose it")
+    return {"c0": c0, "c0_reason": why, "velocity_scale": u, "velocity_source": source,
+            "length_scale": length,
+            "reynolds": u * length / fluid.nu if fluid.nu > 0 else math.inf,
+            "c0_criteria": needs}

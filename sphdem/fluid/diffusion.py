@@ -1,0 +1,27 @@
+"""Density diffusion terms of the continuity equation.
+
+* Fourtakas et al. (2019): psi_ab = 2 (rho_ab^T - rho_ab^H) r_ab / (r^2 + eta^2), with the
+  hydrostatic part rho_ab^H = rho0[(1 + P^H_ab/B)^(1/gamma) - 1], P^H_ab = rho0 g . r_ab.
+  The full gravity vector keeps it exact on a rotated-gravity (inclined) channel.
+* Molteni & Colagrossi (2009): the same with rho^H = 0.
+The term enters as h c0 delta_phi sum_b psi_ab . grad_a W_ab V_b.
+"""
+from numba import njit
+
+
+@njit(cache=True, inline="always")
+def hydrostatic_density_difference(ph, rho0, b, gamma):
+    """rho0[(1 + ph/B)^(1/gamma) - 1]; a third-order series where |ph/B| < 1e-2 (relative
+    truncation error below 1e-6, far under round-off of the densities it is compared to),
+    the exact power otherwise. The series avoids a pow() per pair in the hot loop."""
+    x = ph / b
+    if abs(x) < 1e-2:
+        g = 1.0 / gamma
+        return rho0 * x * g * (1.0 + x * (g - 1.0) * 0.5 * (1.0 + x * (g - 2.0) / 3.0))
+    return rho0 * ((1.0 + x) ** (1.0 / gamma) - 1.0)
+
+
+@njit(cache=True, inline="always")
+def diffusion_pair(rho_a, rho_b, rho_h, fab, r2, eta2, vol_b):
+    """psi_ab . grad_a W_ab V_b (without the delta_phi h c0 factor)."""
+    return 2.0 * (rho_a - rho_b - rho_h) * fab * r2 / (r2 + eta2) * vol_b

@@ -1,0 +1,28 @@
+"""Tait equation of state (Monaghan 1994; Batchelor 1967): P = B[(rho/rho0)^gamma - 1],
+B = c0^2 rho0 / gamma, and its inverse."""
+import numpy as np
+from numba import njit, prange
+
+
+def tait_b(c0, rho0, gamma):
+    return c0 * c0 * rho0 / gamma
+
+
+@njit(cache=True, inline="always")
+def tait_pressure(rho, rho0, b, gamma):
+    return b * ((rho / rho0) ** gamma - 1.0)
+
+
+@njit(cache=True, inline="always")
+def tait_density(p, rho0, b, gamma):
+    return rho0 * (1.0 + p / b) ** (1.0 / gamma)
+
+
+@njit(cache=True, parallel=True)
+def pressure_pass(rho, rho0, b, gamma, press):
+    for i in prange(rho.size):
+        press[i] = tait_pressure(rho[i], rho0, b, gamma)
+
+
+def density_from_pressure(p, rho0, b, gamma):
+    return rho0 * (1.0 + np.asarray(p) / b) ** (1.0 / gamma)

@@ -1,0 +1,70 @@
+"""The model registry: every choice a scene makes by name, with its default, what it
+does and where it comes from. Scene validation, the CLI and the docs all read this one
+table, so they cannot drift apart."""
+from dataclasses import dataclass
+
+from .geometry import SceneError
+
+
+@dataclass(frozen=True)
+class Model:
+    name: str
+    summary: str
+    reference: str
+
+
+REGISTRY = {
+    "viscosity": {
+        "laminar": Model("laminar", "Lo & Shao / Morris viscous operator with kinematic nu",
+                         "Morris et al. 1997 JCP 136:214; Lo & Shao 2002 Appl. Ocean Res. 24:275"),
+        "artificial": Model("artificial", "Monaghan artificial viscosity only (alpha)",
+                            "Monaghan 1992 ARAA 30:543"),
+        "laminar+artificial": Model("laminar+artificial", "both terms added",
+                                    "Morris et al. 1997; Monaghan 1992"),
+    },
+    "diffusion": {
+        "fourtakas": Model("fourtakas", "density diffusion minus its hydrostatic part "
+                           "(full gravity vector)", "Fourtakas et al. 2019 Comput. Fluids 190:346"),
+        "molteni": Model("molteni", "density diffusion of the total density difference",
+                         "Molteni & Colagrossi 2009 CPC 180:861"),
+        "none": Model("none", "no density diffusion", "-"),
+    },
+    "shifting": {
+        "lind": Model("lind", "Fickian shifting dr = -A h^2/2 grad C, surface particles "
+                      "left unshifted", "Lind et al. 2012 JCP 231:1499"),
+        "none": Model("none", "no shifting", "-"),
+    },
+    "wall": {
+        "dbc": Model("dbc", "dynamic boundary: wall density from continuity",
+                     "Crespo et al. 2007 CMC 5:173"),
+        "mdbc": Model("mdbc", "modified DBC: density and velocity from mirrored ghost nodes",
+                      "English et al. 2022 Comp. Part. Mech. 9:1"),
+    },
+    "slip": {
+        "noslip": Model("noslip", "v_b = 2 v_wall - v_ghost in the viscous term (mDBC)",
+                        "English et al. 2022"),
+        "freeslip": Model("freeslip", "wall exerts no shear: ghost tangential velocity",
+                          "English et al. 2022"),
+    },
+}
+
+DEFAULTS = {"viscosity": "laminar", "diffusion": "fourtakas", "shifting": "none",
+            "wall": "mdbc", "slip": "noslip"}
+
+
+def check(category, name, where=None):
+    known = REGISTRY[category]
+    if name not in known:
+        label = where or category
+        raise SceneError(f"{label}={name!r} is not a known {category} model; choose one of "
+                         f"{sorted(known)}")
+    return known[name]
+
+
+def describe():
+    lines = []
+    for cat, models in REGISTRY.items():
+        lines.append(f"{cat} (default {DEFAULTS[cat]!r}):")
+        for m in models.values():
+            lines.append(f"  {m.name:20s} {m.summary} [{m.reference}]")
+    return "\n".join(lines)

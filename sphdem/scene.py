@@ -1,0 +1,191 @@
+"""What a user declares: the Scene (resolution, gravity, material, fluid regions, walls,
+periodicity, models, time control, probes) and its validation. Plain Python, no numba.
+
+All vectors are 3-vectors (x, y, z); 2D scenes live in the x-z plane and ignore y.
+"""
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import models
+from .geometry import SceneError, Shape
+
+AXES = {"x": 0, "y": 1, "z": 2}
+
+
+@dataclass
+class Fluid:
+    """Newtonian fluid. c0=None chooses the sound speed from the scene (Morris et al.
+    1997 criteria, METHOD.md section 2)."""
+    rho0: float = 1000.0
+    nu: float = 1e-6          # kinematic viscosity, m^2/s
+    gamma: float = 7.0
+    c0: float | None = None   # m/s
+
+    def validate(self):
+        if not self.rho0 > 0:
+            raise SceneError(f"fluid rho0={self.rho0}: the reference density must be > 0")
+        if not self.nu >= 0:
+            raise SceneError(f"fluid nu={self.nu}: the kinematic viscosity must be >= 0")
+        if not self.gamma >= 1:
+            raise SceneError(f"fluid gamma={self.gamma}: the Tait exponent must be >= 1 (7 for water)")
+        if self.c0 is not None and not self.c0 > 0:
+            raise SceneError(f"fluid c0={self.c0}: must be > 0, or None to choose it from the scene")
+
+
+@dataclass
+class FluidRegion:
+    shape: Shape
+    velocity: tuple = (0.0, 0.0, 0.0)
+
+
+@dataclass
+class Wall:
+    shape: Shape
+    name: str
+    model: str = "mdbc"
+    slip: str = "noslip"
+    velocity: object = None   # None, a 3-vector, or a callable t -> 3-vector
+    layers: int | None = None  # None: enough layers to cover the kernel support 2h
+
+    def velocity_at(self, t):
+        if self.velocity is None:
+            return np.zeros(3)
+        if callable(self.velocity):
+            return np.asarray(self.velocity(t), float)
+        return np.asarray(self.velocity, float)
+
+
+@dataclass
+class Probe:
+    name: str
+    kind: str                  # "point", "line", "front", "surface"
+    points: np.ndarray | None = None
+    axis: int = 0
+    options: dict = field(default_factory=dict)
+
+
+class Scene:
+    """A case's declaration. Typical use:
+
+        s = Scene(dim=2, dp=0.01, gravity=(0, 0, -9.81), fluid=Fluid(nu=1e-6))
+        s.add_fluid(Box((0, 0, 0), (1, 0, 2)))
+        s.add_wall(Tank((0, 0, 0), (4, 0, 3)), name="tank", model="mdbc")
+        s.t_end, s.output_interval = 2.0, 0.05
+    """
+
+    def __init__(self, dim, dp, coefh=1.0, gravity=(0.0, 0.0, -9.81), fluid=None,
+                 body_force=(0.0, 0.0, 0.0), origin=(0.0, 0.0, 0.0)):
+        self.dim = dim
+        self.dp = dp
+        self.coefh = coefh
+        self.gravity = np.asarray(gravity, float)
+        self.body_force = np.asarray(body_force, float)
+        self.fluid = fluid if fluid is not None else Fluid()
+        self.origin = np.asarray(origin, float)
+        self.fluid_regions = []
+        self.walls = []
+        self.periodic = {}          # axis name -> (lo, hi)
+        self.domain = None          # (lo 3-vector, hi 3-vector) or None for automatic
+        self.viscosity = models.DEFAULTS["viscosity"]
+        self.diffusion = models.DEFAULTS["diffusion"]
+        self.shifting = models.DEFAULTS["shifting"]
+        self.artificial_alpha = 0.01    # used by the 'artificial' viscosity models
+        self.delta_phi = 0.1            # density diffusion coefficient (Fourtakas et al. 2019)
+        self.shift_a = 0.5              # Lind et al. (2012) shifting coefficient A
+        self.cfl = 0.2                  # C_CFL (supplement S.3)
+        self.visc_lambda = 1.0          # lambda of dt3 (supplement S.4)
+        self.dt_viscous = True          # use the physical-viscosity criterion dt3
+        self.dt_fixed = 0.0             # > 0: fixed time step (s)
+        self.density_band = 0.3         # stop when a fluid density leaves rho0 (1 +/- band)
+        self.velocity_scale = None      # U for c0; None: estimated from the scene
+        self.length_scale = None        # L for c0 and Re; None: smallest fluid extent
+        self.t_end = 1.0
+        self.output_interval = 0.1
+        self.probe_interval = None      # None: output_interval / 10
+        self.probes = []
+
+    # -- declarations -----------------------------------------------------------
+    def add_fluid(self, shape, velocity=(0.0, 0.0, 0.0)):
+        self.fluid_regions.append(FluidRegion(shape, tuple(velocity)))
+        return self
+
+    def add_wall(self, shape, name=None, model=None, slip="noslip", velocity=None, layers=None):
+        name = name or f"wall{len(self.walls)}"
+        self.walls.append(Wall(shape, name, model or models.DEFAULTS["wall"], slip, velocity,
+                               layers))
+        return self
+
+    def set_periodic(self, axis, lo, hi):
+        if axis not in AXES:
+            raise SceneError(f"periodic axis {axis!r}: use 'x', 'y' or 'z'")
+        self.periodic[axis] = (float(lo), float(hi))
+        return self
+
+    def add_point_probe(self, name, point):
+        self.probes.append(Probe(name, "point", np.asarray([point], float)))
+
+    def add_line_probe(self, name, start, end, n):
+        s, e = np.asarray(start, float), np.asarray(end, float)
+        pts = s + np.linspace(0.0, 1.0, n)[:, None] * (e - s)
+        self.probes.append(Probe(name, "line", pts))
+
+    def add_front_tracker(self, name, axis="x", below=None):
+        """Largest coordinate along `axis` of the fluid (optionally of fluid below height
+        `below` in z), a time series."""
+        self.probes.append(Probe(name, "front", axis=AXES[axis], options={"below": below}))
+
+    def add_surface_tracker(self, name, x, width=None):
+        """Free-surface height (largest z of fluid within width/2 of x), a time series."""
+        self.probes.append(Probe(name, "surface", np.array([[x, 0.0, 0.0]]),
+                                 options={"width": width}))
+
+    # -- derived ----------------------------------------------------------------
+    @property
+    def h(self):
+        return self.coefh * math.sqrt(self.dim) * self.dp
+
+    def axis_index(self, axis):
+        """Column of the 3D axis index in this scene's arrays (None for y in 2D)."""
+        if self.dim == 3:
+            return axis
+        return {0: 0, 2: 1}.get(axis)
+
+    # -- validation ---------------------------------------------------------------
+    def validate(self):
+        if self.dim not in (2, 3):
+            raise SceneError(f"dim={self.dim}: use 2 (x-z plane) or 3")
+        if not (isinstance(self.dp, (int, float)) and self.dp > 0 and math.isfinite(self.dp)):
+            raise SceneError(f"dp={self.dp}: the particle spacing must be a positive number "
+                             f"(metres), e.g. dp=0.01")
+        if not self.coefh > 0:
+            raise SceneError(f"coefh={self.coefh}: must be > 0 (1.0 typical, h = coefh sqrt(dim) dp)")
+        self.fluid.validate()
+        if self.gravity.size != 3 or self.body_force.size != 3:
+            raise SceneError("gravity and body_force are 3-vectors (x, y, z)")
+        models.check("viscosity", self.viscosity, "viscosity")
+        models.check("diffusion", self.diffusion, "diffusion")
+        models.check("shifting", self.shifting, "shifting")
+        for w in self.walls:
+            models.check("wall", w.model, f"wall '{w.name}' model")
+            models.check("slip", w.slip, f"wall '{w.name}' slip")
+            if w.layers is not None and w.layers < 1:
+                raise SceneError(f"wall '{w.name}' layers={w.layers}: need at least 1")
+        if not self.fluid_regions:
+            raise SceneError("the scene has no fluid: add a region with scene.add_fluid(shape)")
+        if not self.t_end > 0:
+            raise SceneError(f"t_end={self.t_end}: must be > 0")
+        if not self.output_interval > 0:
+            raise SceneError(f"output_interval={self.output_interval}: must be > 0")
+        if not 0 < self.cfl <= 1:
+            raise SceneError(f"cfl={self.cfl}: must be in (0, 1] (0.2 in the paper)")
+        for axis, (lo, hi) in self.periodic.items():
+            if self.dim == 2 and axis == "y":
+                raise SceneError("periodic axis 'y' in a 2D scene: 2D lives in the x-z plane")
+            if not hi > lo:
+                raise SceneError(f"periodic {axis}=({lo}, {hi}): hi must exceed lo")
+            n = (hi - lo) / self.dp
+            if abs(n - round(n)) > 1e-6:
+                raise SceneError(f"periodic length along {axis} is {hi - lo:g} = {n:.4f} dp: "
+                                 f"make it a whole number of dp so the lattice tiles it")

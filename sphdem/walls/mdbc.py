@@ -1,0 +1,256 @@
+"""Modified dynamic boundary condition, mDBC (English et al. 2022, METHOD.md section 7).
+
+Each wall particle b carries `normal[b]`, the vector from b to its ghost node g (its
+mirror image across the wall surface, or through the corner point in a corner). Every
+stage, over the fluid neighbours j of g, the first-order corrected system
+
+    sum_j V_j f_j [W_gj ; grad W_gj] = A_g [f_g ; grad f_g]
+
+is solved for f = rho (left side sum_j m_j [W ; grad W]), and rho_b = rho_g + grad rho_g .
+(r_b - r_g). Where |det A_g| < 1e-3 the Shepard value sum m W / sum V W is used; with no
+fluid near the ghost rho_b = rho0. rho_b >= rho0 keeps walls repulsive only.
+
+The viscous velocity of b (`vel_visc`) is, with v_g the Shepard velocity at the ghost and
+v_wall the wall's own velocity (`vel[b]`):
+  no-slip:   2 v_wall - v_g
+  free-slip: tangential part of v_g plus the normal part of v_wall.
+"""
+import math
+
+import numba
+import numpy as np
+from numba import njit, prange
+
+from ..kernels import wendland_alpha, wendland_f, wendland_w
+from ..kinds import FLUID, WALL_MDBC
+from ..neighbours import cell_coords
+
+DET_MIN = 1e-3
+
+
+@njit(cache=True, inline="always")
+def _solve_in_place(m, n):
+    """Gauss elimination with partial pivoting of the n x (n+1) augmented matrix m; the
+    solution is left in m[:, n]. Returns det of the n x n block (0 when singular)."""
+    det = 1.0
+    for col in range(n):
+        piv = col
+        big = abs(m[col, col])
+        for r in range(col + 1, n):
+            if abs(m[r, col]) > big:
+                big = abs(m[r, col])
+                piv = r
+        if big == 0.0:
+            return 0.0
+        if piv != col:
+            det = -det
+            for c in range(n + 1):
+                t = m[col, c]
+                m[col, c] = m[piv, c]
+                m[piv, c] = t
+        det *= m[col, col]
+        for r in range(col + 1, n):
+            f = m[r, col] / m[col, col]
+            for c in range(col, n + 1):
+                m[r, c] -= f * m[col, c]
+    for r in range(n - 1, -1, -1):
+        s = m[r, n]
+        for c in range(r + 1, n):
+            s -= m[r, c] * m[c, n]
+        m[r, n] = s / m[r, r]
+    return det
+
+
+@njit(cache=True, parallel=True)
+def mdbc_pass(pos, vel, vel_visc, rho, mass, kind, normal, noslip,
+              grid_lo, grid_hi, cell_size, periodic, cell_start,
+              ncell3, nbr, shift, zrun, zshift, nzrun, h, rho0, scratch):
+    """Update rho and vel_visc of every mDBC wall particle from its ghost node.
+    `scratch` is (n_threads, dim+1, dim+2) work space, one slab per thread."""
+    n = pos.shape[0]
+    dim = pos.shape[1]
+    nsys = dim + 1
+    alpha = wendland_alpha(h, dim)
+    cut2 = 4.0 * h * h
+    for b in prange(n):
+        if kind[b] != WALL_MDBC:
+            continue
+        m = scratch[numba.get_thread_id()]
+        # ghost position, wrapped into periodic axes
+        gp0 = pos[b, 0] + normal[b, 0]
+        gp1 = pos[b, 1] + normal[b, 1]
+        gp2 = pos[b, 2] + normal[b, 2] if dim == 3 else 0.0
+        if periodic[0]:
+            gp0 = _wrap(gp0, grid_lo[0], grid_hi[0])
+        if periodic[1]:
+            gp1 = _wrap(gp1, grid_lo[1], grid_hi[1])
+        if dim == 3 and periodic[2]:
+            gp2 = _wrap(gp2, grid_lo[2], grid_hi[2])
+        # (x, y, z) of the ghost: columns are (x, z) in 2D, (x, y, z) in 3D
+        gz = gp1 if dim == 2 else gp2
+        gy = gp1 if dim == 3 else 0.0
+        cx, cy, cz = cell_coords(gp0, gy, gz, grid_lo[0], grid_lo[1] if dim == 3 else 0.0,
+                                 grid_lo[dim - 1], cell_size[0],
+                                 cell_size[1] if dim == 3 else 1.0, cell_size[dim - 1], ncell3)
+        # moments of the corrected system, accumulated in registers (A is symmetric in
+        # structure: row 0 = [W, W d], rows 1.. = [gradW, gradW d^T])
+        s_w = 0.0
+        s_w0 = 0.0
+        s_w1 = 0.0
+        s_w2 = 0.0
+        s_g0 = 0.0
+        s_g1 = 0.0
+        s_g2 = 0.0
+        s_00 = 0.0
+        s_01 = 0.0
+        s_02 = 0.0
+        s_10 = 0.0
+        s_11 = 0.0
+        s_12 = 0.0
+        s_20 = 0.0
+        s_21 = 0.0
+        s_22 = 0.0
+        r_w = 0.0
+        r_g0 = 0.0
+        r_g1 = 0.0
+        r_g2 = 0.0
+        sv0 = 0.0
+        sv1 = 0.0
+        sv2 = 0.0
+        for ox in range(nbr.shape[2]):
+            nx = nbr[0, cx, ox]
+            if nx < 0:
+                continue
+            for oy in range(nbr.shape[2]):
+                ny = nbr[1, cy, oy]
+                if ny < 0:
+                    continue
+                base = (nx * ncell3[1] + ny) * ncell3[2]
+                # image shift of neighbours per column
+                s0 = shift[0, cx, ox]
+                for run in range(nzrun[cz]):
+                    s1 = zshift[cz, run] if dim == 2 else shift[1, cy, oy]
+                    s2 = zshift[cz, run]
+                    for j in range(cell_start[base + zrun[cz, run, 0]],
+                                   cell_start[base + zrun[cz, run, 1] + 1]):
+                        if kind[j] != FLUID:
+                            continue
+                        # d = r_j - r_g
+                        d0 = pos[j, 0] + s0 - gp0
+                        d1 = pos[j, 1] + s1 - gp1
+                        d2 = (pos[j, 2] + s2 - gp2) if dim == 3 else 0.0
+                        r2 = d0 * d0 + d1 * d1 + d2 * d2
+                        if r2 >= cut2:
+                            continue
+                        r = math.sqrt(r2)
+                        w = wendland_w(r, h, alpha)
+                        f = wendland_f(r, h, alpha)
+                        mj = mass[j]
+                        vj = mj / rho[j]
+                        # grad_g W_gj = F (r_g - r_j) = -F d
+                        g0 = -f * d0 * vj
+                        g1 = -f * d1 * vj
+                        g2 = -f * d2 * vj
+                        vw = vj * w
+                        s_w += vw
+                        s_w0 += vw * d0
+                        s_w1 += vw * d1
+                        s_w2 += vw * d2
+                        s_g0 += g0
+                        s_g1 += g1
+                        s_g2 += g2
+                        s_00 += g0 * d0
+                        s_01 += g0 * d1
+                        s_02 += g0 * d2
+                        s_10 += g1 * d0
+                        s_11 += g1 * d1
+                        s_12 += g1 * d2
+                        s_20 += g2 * d0
+                        s_21 += g2 * d1
+                        s_22 += g2 * d2
+                        r_w += mj * w
+                        r_g0 += g0 * rho[j]
+                        r_g1 += g1 * rho[j]
+                        r_g2 += g2 * rho[j]
+                        sv0 += vw * vel[j, 0]
+                        sv1 += vw * vel[j, 1]
+                        if dim == 3:
+                            sv2 += vw * vel[j, 2]
+        sum_vw = s_w
+        m[0, 0] = s_w
+        m[0, 1] = s_w0
+        m[0, 2] = s_w1
+        m[1, 0] = s_g0
+        m[1, 1] = s_00
+        m[1, 2] = s_01
+        m[2, 0] = s_g1
+        m[2, 1] = s_10
+        m[2, 2] = s_11
+        m[0, nsys] = r_w
+        m[1, nsys] = r_g0
+        m[2, nsys] = r_g1
+        if dim == 3:
+            m[0, 3] = s_w2
+            m[1, 3] = s_02
+            m[2, 3] = s_12
+            m[3, 0] = s_g2
+            m[3, 1] = s_20
+            m[3, 2] = s_21
+            m[3, 3] = s_22
+            m[3, nsys] = r_g2
+        if sum_vw <= 0.0:
+            rho_b = rho0
+            vg0 = 0.0
+            vg1 = 0.0
+            vg2 = 0.0
+        else:
+            vg0 = sv0 / sum_vw
+            vg1 = sv1 / sum_vw
+            vg2 = sv2 / sum_vw
+            shepard = m[0, nsys] / sum_vw
+            rho_b = shepard
+            if abs(_solve_in_place(m, nsys)) >= DET_MIN:
+                # rho_b = rho_g + grad rho_g . (r_b - r_g), r_b - r_g = -normal
+                rho_b = m[0, nsys] - m[1, nsys] * normal[b, 0] - m[2, nsys] * normal[b, 1]
+                if dim == 3:
+                    rho_b -= m[3, nsys] * normal[b, 2]
+        if rho_b < rho0:
+            rho_b = rho0
+        rho[b] = rho_b
+        # viscous velocity of the wall particle
+        vw0 = vel[b, 0]
+        vw1 = vel[b, 1]
+        vw2 = vel[b, 2] if dim == 3 else 0.0
+        if noslip[b]:
+            vel_visc[b, 0] = 2.0 * vw0 - vg0
+            vel_visc[b, 1] = 2.0 * vw1 - vg1
+            if dim == 3:
+                vel_visc[b, 2] = 2.0 * vw2 - vg2
+        else:
+            n0 = normal[b, 0]
+            n1 = normal[b, 1]
+            n2 = normal[b, 2] if dim == 3 else 0.0
+            nn = math.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
+            n0 /= nn
+            n1 /= nn
+            n2 /= nn
+            gn = vg0 * n0 + vg1 * n1 + vg2 * n2
+            wn = vw0 * n0 + vw1 * n1 + vw2 * n2
+            vel_visc[b, 0] = vg0 + (wn - gn) * n0
+            vel_visc[b, 1] = vg1 + (wn - gn) * n1
+            if dim == 3:
+                vel_visc[b, 2] = vg2 + (wn - gn) * n2
+
+
+@njit(cache=True, inline="always")
+def _wrap(x, lo, hi):
+    length = hi - lo
+    if x >= hi:
+        return x - length
+    if x < lo:
+        return x + length
+    return x
+
+
+def make_scratch(dim):
+    return np.zeros((numba.config.NUMBA_NUM_THREADS, dim + 1, dim + 2))
