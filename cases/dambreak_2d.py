@@ -53,7 +53,7 @@ def build(p):
     s.shifting = p["shifting"]
     s.t_end = p["T_end"] * math.sqrt(L / (2 * g))
     s.output_interval = s.t_end / p["frames"]
-    s.probe_interval = s.t_end / 200
+    s.probe_interval = 0.02 * math.sqrt(L / (2 * g))  # every 0.02 in T
     s.add_front_tracker("front", axis="x")
     return s
 
@@ -73,10 +73,21 @@ def evaluate(run):
                 errors.append({"series": series, "T": tr, "Z_ref": zr, "Z_sim": zs,
                                "rel_error": (zs - zr) / zr})
     rel = [abs(e["rel_error"]) for e in errors]
+    # front speed dZ/dT over the compared points with T >= 1.5: insensitive to the
+    # uncertain time origin (gate opening) of the experiment
+    speed = {}
+    for series, (Tr, Zr) in ref.items():
+        sel = (Tr >= 1.5) & (Zr <= p["Z_compare"]) & (Tr <= T[-1])
+        if sel.sum() >= 2:
+            ref_slope = np.polyfit(Tr[sel], Zr[sel], 1)[0]
+            sim_slope = np.polyfit(Tr[sel], np.interp(Tr[sel], T, Z), 1)[0]
+            speed[series] = {"ref": float(ref_slope), "sim": float(sim_slope),
+                             "rel_error": float(sim_slope / ref_slope - 1)}
     return {
         "reference": {"source": "Martin & Moyce (1952) Fig. 3, aspect 2", "file": path},
         "front_errors": errors,
         "front_max_rel_error": max(rel) if rel else None,
         "front_mean_rel_error": float(np.mean(rel)) if rel else None,
+        "front_speed": speed,
         "front_T": T.tolist(), "front_Z": Z.tolist(),
     }

@@ -96,9 +96,9 @@ def wrap_periodic(pos, lo, hi, periodic):
 
 
 @njit(cache=True)
-def health_check(kind, pos, vel, rho, lo, hi, periodic, rho_min, rho_max, bad):
+def health_check(kind, pos, vel, rho, lo, hi, periodic, rho_min, rho_max, v_max, bad):
     """Flags, per fluid particle, bad[i] = 1 non-finite, 2 density outside the band,
-    3 outside the domain; returns the number flagged."""
+    3 outside the domain, 4 speed above v_max; returns the number flagged."""
     dim = pos.shape[1]
     count = 0
     for i in range(kind.size):
@@ -113,8 +113,13 @@ def health_check(kind, pos, vel, rho, lo, hi, periodic, rho_min, rho_max, bad):
         elif rho[i] < rho_min or rho[i] > rho_max:
             bad[i] = 2
         else:
+            v2 = 0.0
             for k in range(dim):
-                if not periodic[k] and (pos[i, k] < lo[k] or pos[i, k] > hi[k]):
+                v2 += vel[i, k] * vel[i, k]
+            if v2 > v_max * v_max:
+                bad[i] = 4
+            for k in range(dim):
+                if bad[i] == 0 and not periodic[k] and (pos[i, k] < lo[k] or pos[i, k] > hi[k]):
                     bad[i] = 3
         if bad[i] != 0:
             count += 1

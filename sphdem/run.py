@@ -141,8 +141,8 @@ class Simulation:
         if not restart:
             self.probes.sample()
             self.next_probe = probe_dt
-            self.write_frame()
             self.next_frame = sc.output_interval
+            self.write_frame()
         bar = self._bar(st.time)
         start = time.perf_counter()
         first_step = None
@@ -160,9 +160,10 @@ class Simulation:
                     self.probes.sample()
                     self.next_probe = probe_dt * (math.floor(st.time / probe_dt + 1e-9) + 1)
                 if st.time >= self.next_frame or st.time >= sc.t_end * (1 - 1e-12):
-                    self.write_frame()
+                    # schedule first: the checkpoint written with the frame must hold it
                     self.next_frame = sc.output_interval * (
                         math.floor(st.time / sc.output_interval + 1e-9) + 1)
+                    self.write_frame()
                 if bar is not None:
                     bar.update(st.time - t_before)
                     if st.step % 20 == 0:

@@ -23,6 +23,7 @@ from .state import PERSISTENT
 from .walls.mdbc import make_scratch, mdbc_pass
 
 CELL_MARGIN = 0.05  # cell size = 2h (1 + margin)
+MACH_MAX = 0.25     # a fluid particle faster than this x c0 stops the run (c0 >= 10 U)
 
 
 class SimulationUnstable(RuntimeError):
@@ -209,13 +210,15 @@ class Stepper:
         p = self.p
         nbad = ig.health_check(a["kind"], a["pos"], a["vel"], a["rho"], p.domain_lo,
                                p.domain_hi, p.periodic, p.rho0 * (1 - p.density_band),
-                               p.rho0 * (1 + p.density_band), self.bad)
+                               p.rho0 * (1 + p.density_band), MACH_MAX * p.c0, self.bad)
         if nbad:
-            codes = {1: "nonfinite", 2: "density_band", 3: "left_domain"}
+            codes = {1: "nonfinite", 2: "density_band", 3: "left_domain", 4: "mach"}
             worst = int(self.bad[self.bad > 0].min())
             what = {1: "non-finite position, velocity or density",
                     2: f"density outside rho0 x (1 +/- {p.density_band})",
-                    3: "fluid left the domain"}[worst]
+                    3: "fluid left the domain",
+                    4: f"speed above {MACH_MAX} c0 = {MACH_MAX * p.c0:.4g} m/s (weak "
+                       f"compressibility broken: an instability, or c0 too low)"}[worst]
             self._fail(f"{nbad} fluid particle(s) with {what}", codes[worst], self.bad == worst)
 
     def _fail(self, what, code, mask):
@@ -241,6 +244,14 @@ class Stepper:
         crit = ", ".join(f"{k} {v:.3e}" for k, v in self.dt_criteria.items())
         msg = (f"simulation unstable at t = {st.time:.6g} s (step {st.step}): {what}{where}; "
                f"time step limited by '{self.limiter}' (criteria in s: {crit})")
+        p = self.p
+        if not p.dt_viscous and p.nu > 0 and self.last_dt:
+            dt3 = 0.5 * p.h * p.h / (p.nu * p.visc_lambda)
+            ratio = self.last_dt / (p.cfl * dt3)
+            diag["dt_over_viscous_limit"] = ratio
+            if ratio > 1:
+                msg += (f". The viscous criterion dt3 is off and dt is {ratio:.2g} x what it "
+                        f"allows: switch it on (dt_viscous=True)")
         raise SimulationUnstable(msg, diag)
 
     def wall_forces(self):

@@ -11,13 +11,14 @@ from numba import njit
 
 @njit(cache=True, inline="always")
 def hydrostatic_density_difference(ph, rho0, b, gamma):
-    """rho0[(1 + ph/B)^(1/gamma) - 1]; a third-order series where |ph/B| < 1e-2 (relative
-    truncation error below 1e-6, far under round-off of the densities it is compared to),
-    the exact power otherwise. The series avoids a pow() per pair in the hot loop."""
+    """rho0[(1 + ph/B)^(1/gamma) - 1]; a fourth-order series where |ph/B| < 1e-2 (relative
+    truncation error below 1e-8), the exact power otherwise. The series avoids a pow()
+    per pair in the hot loop."""
     x = ph / b
     if abs(x) < 1e-2:
         g = 1.0 / gamma
-        return rho0 * x * g * (1.0 + x * (g - 1.0) * 0.5 * (1.0 + x * (g - 2.0) / 3.0))
+        return rho0 * x * g * (1.0 + x * (g - 1.0) * 0.5 * (
+            1.0 + x * (g - 2.0) / 3.0 * (1.0 + x * (g - 3.0) * 0.25)))
     return rho0 * ((1.0 + x) ** (1.0 / gamma) - 1.0)
 
 

@@ -1,0 +1,46 @@
+"""A run restarted from its checkpoint reproduces the uninterrupted run bit for bit."""
+import json
+import os
+
+import h5py
+import numpy as np
+
+
+def test_restart_reproduces(case, run_case, tmp_path):
+    db = case("dambreak_2d")
+    base = {"n_width": 12, "frames": 4, "T_end": 1.2}
+    full_dir, part_dir = str(tmp_path / "full"), str(tmp_path / "part")
+    _, full = run_case(db, base, out=full_dir)
+    _, part = run_case(db, dict(base, T_end=0.6, frames=2), out=part_dir)
+    assert part.stepper.state.time < full.stepper.state.time
+    _, resumed = run_case(db, {"T_end": 1.2, "frames": 4}, out=part_dir, restart=part_dir)
+    a, b = full.stepper.state, resumed.stepper.state
+    assert a.step == b.step and a.time == b.time
+    for name in ("pos", "vel", "rho"):
+        assert np.array_equal(a.by_pid(name), b.by_pid(name)), name
+    # the probe series and the frame files continue seamlessly
+    fa = np.loadtxt(os.path.join(full_dir, "probes", "front.csv"), delimiter=",", skiprows=1)
+    fb = np.loadtxt(os.path.join(part_dir, "probes", "front.csv"), delimiter=",", skiprows=1)
+    assert np.array_equal(fa, fb)
+    assert sorted(os.listdir(os.path.join(full_dir, "frames"))) == \
+        sorted(os.listdir(os.path.join(part_dir, "frames")))
+    with h5py.File(os.path.join(part_dir, "frames", "frame_00004.h5")) as f:
+        assert f.attrs["time"] == a.time
+    summary = json.load(open(os.path.join(part_dir, "summary.json")))
+    assert summary["n_steps"] == a.step
+
+
+def test_outputs_readable(case, run_case, tmp_path):
+    """The .pvd series lists every frame and each .vtp opens with its fields."""
+    import pyvista as pv
+    out = str(tmp_path / "o")
+    run_case(case("dambreak_2d"), {"n_width": 10, "frames": 3, "T_end": 0.5}, out=out)
+    series = pv.get_reader(os.path.join(out, "vtk", "fluid.pvd"))
+    assert len(series.time_values) == 4
+    mesh = pv.read(os.path.join(out, "vtk", "fluid_00003.vtp"))
+    for field in ("velocity", "pressure", "density", "kind", "id"):
+        assert field in mesh.point_data
+    assert np.all(np.isfinite(mesh.point_data["pressure"]))
+    assert mesh.points[:, 1].max() == 0.0     # 2D lives in the x-z plane
+    walls = pv.read(os.path.join(out, "vtk", "walls_00000.vtp"))
+    assert "normal" in walls.point_data
