@@ -16,7 +16,8 @@ def main(argv=None):
     r.add_argument("--out", default=None, help="output directory (default runs/<case>)")
     r.add_argument("--restart", default=None, metavar="DIR",
                    help="continue from DIR/checkpoint.h5 (writes into --out, default DIR)")
-    r.add_argument("--threads", type=int, default=None, help="numba threads (default: all cores)")
+    r.add_argument("--threads", type=int, default=None,
+                   help="numba threads (default: 1 below 20k particles, else all cores)")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
     r.add_argument("--params", action="store_true", help="list the case's parameters and exit")
     sub.add_parser("models", help="list the registered models and their references")
@@ -38,12 +39,9 @@ def main(argv=None):
                 d, doc = (v if isinstance(v, tuple) else (v, ""))
                 print(f"{k:20s} {d!r:>14}  {doc}")
             return 0
-        if args.threads:
-            import numba
-            numba.set_num_threads(args.threads)
         out = args.out or args.restart or os.path.join("runs", module.CASE_NAME)
         summary, _ = run_case(module, args.set, out=out, restart=args.restart,
-                              progress=not args.quiet)
+                              progress=not args.quiet, threads=args.threads)
     except SceneError as exc:
         print(f"sphdem: error: {exc}", file=sys.stderr)
         return 2

@@ -41,9 +41,21 @@ class Run:
         return a[name][a["kind"] == FLUID]
 
 
+# Below this many particles a second thread costs more in start-up per pass than it
+# saves (measured on the 2-core CI machines: 0.42 vs 0.30 M particle-steps/s at 4.4k).
+SERIAL_BELOW = 20000
+
+
+def choose_threads(n_particles, requested=None):
+    import numba
+    if requested:
+        return int(requested)
+    return 1 if n_particles < SERIAL_BELOW else numba.config.NUMBA_NUM_THREADS
+
+
 class Simulation:
     def __init__(self, scene, out=None, case_name="scene", case_params=None, evaluate=None,
-                 progress=True, write_vtk=True, checkpoint=True):
+                 progress=True, write_vtk=True, checkpoint=True, threads=None):
         self.scene = scene
         self.out = out
         self.case_name = case_name
@@ -59,6 +71,7 @@ class Simulation:
         self.pvd = {"fluid": [], "walls": []}
         self.limiters = Counter()
         self.summary = {}
+        self.threads = choose_threads(self.stepper.state.n, threads)
 
     # -- output -------------------------------------------------------------------
     def _fields(self, mask):
@@ -128,6 +141,8 @@ class Simulation:
 
     # -- the loop -------------------------------------------------------------------
     def run(self, restart=None):
+        import numba
+        numba.set_num_threads(self.threads)
         sc = self.scene
         st = self.stepper.state
         probe_dt = sc.probe_interval or sc.output_interval / 10.0
@@ -183,7 +198,7 @@ class Simulation:
         self.summary = {
             "case": self.case_name, "status": status, "params": self.case_params,
             "n_particles": st.n, "n_fluid": self.info["n_fluid"], "n_wall": self.info["n_wall"],
-            "n_steps": st.step, "t_end": st.time, "wall_seconds": wall,
+            "n_steps": st.step, "t_end": st.time, "wall_seconds": wall, "threads": self.threads,
             "first_step_seconds": first_step,
             "particle_steps_per_second": st.n * (nsteps - 1) / timed if nsteps > 1 and timed > 0 else None,
             "timings": dict(self.stepper.timings), "dt_limiters": dict(self.limiters),
@@ -208,7 +223,8 @@ class Simulation:
                                "[{elapsed}<{remaining}] {postfix}")
 
 
-def run_case(module, sets=None, out=None, restart=None, progress=True, base_params=None):
+def run_case(module, sets=None, out=None, restart=None, progress=True, base_params=None,
+             threads=None):
     """Load-and-run helper shared by the CLI, tests and validation scripts."""
     from .case import apply_overrides
     if restart and base_params is None:
@@ -218,5 +234,5 @@ def run_case(module, sets=None, out=None, restart=None, progress=True, base_para
     scene = module.build(params)
     sim = Simulation(scene, out=out, case_name=getattr(module, "CASE_NAME", "case"),
                      case_params=params, evaluate=getattr(module, "evaluate", None),
-                     progress=progress)
+                     progress=progress, threads=threads)
     return sim.run(restart=restart), sim
