@@ -53,6 +53,7 @@ def build(p):
     s.output_interval = s.t_end / p["frames"]
     s.probe_interval = s.t_end / 50
     s.add_line_probe("gap", (lx / 2, 0, 0.5 * dp), (lx / 2, 0, L - 0.5 * dp), p["n_gap"])
+    s.add_layer_probe("layers", 0.0, L, p["n_gap"], axis="z")
     return s
 
 

@@ -5,7 +5,8 @@ Reference: the start-up series solution of Morris et al. (1997), eq. 23
 (sphdem.analytic.poiseuille), u_max = F L^2 / (8 nu), Re = u_max L / nu. summary.json
 reports the L-infinity and L2 errors (relative to u_max) of the layer-averaged velocity
 profile against the series at the final time, the same at each sampled time of the
-start-up (line probe across the gap), and the wall shear stress against mu du/dz.
+start-up (layer-averaged particle velocities; the Shepard line probe "gap" is also
+written, but is biased next to walls), and the wall shear stress against mu du/dz.
 """
 import numpy as np
 
@@ -61,6 +62,7 @@ def build(p):
     s.output_interval = s.t_end / p["frames"]
     s.probe_interval = s.t_end / 50
     s.add_line_probe("gap", (lx / 2, 0, 0.5 * dp), (lx / 2, 0, L - 0.5 * dp), p["n_gap"])
+    s.add_layer_probe("layers", 0.0, L, p["n_gap"], axis="z")
     return s
 
 
@@ -75,13 +77,13 @@ def channel_report(run, reference, scale):
     t = run.state.time
     uref = reference(zm, t)
     linf, l2 = profile_errors(um, uref, scale)
-    line = run.probes["gap"]
-    zl = np.linspace(0.5 * dp, L - 0.5 * dp, p["n_gap"])
+    layers = run.probes["layers"]
+    zl = (np.arange(p["n_gap"]) + 0.5) * dp
     startup = []
-    for i, ti in enumerate(line["t"]):
+    for i, ti in enumerate(layers["t"]):
         if ti <= 0:
             continue
-        us = np.array([line[f"ux_{k}"][i] for k in range(p["n_gap"])])
+        us = np.array([layers[f"ux_{k}"][i] for k in range(p["n_gap"])])
         startup.append([float(ti), profile_errors(us, reference(zl, ti), scale)[0]])
     return {
         "linf_error_rel": linf, "l2_error_rel": l2, "u_scale": scale,

@@ -93,6 +93,7 @@ class Scene:
         self.shifting = models.DEFAULTS["shifting"]
         self.artificial_alpha = 0.01    # used by the 'artificial' viscosity models
         self.delta_phi = 0.1            # density diffusion coefficient (Fourtakas et al. 2019)
+        self.eta2_viscous = 1e-4        # eta^2 / h^2 of the laminar term (0.01 in the paper: -2 % bias)
         self.shift_a = 0.5              # Lind et al. (2012) shifting coefficient A
         self.cfl = 0.2                  # C_CFL (supplement S.3)
         self.visc_lambda = 1.0          # lambda of dt3 (supplement S.4)
@@ -130,6 +131,12 @@ class Scene:
         s, e = np.asarray(start, float), np.asarray(end, float)
         pts = s + np.linspace(0.0, 1.0, n)[:, None] * (e - s)
         self.probes.append(Probe(name, "line", pts))
+
+    def add_layer_probe(self, name, lo, hi, n, axis="z"):
+        """Mean fluid velocity in each of n slabs between lo and hi along `axis` (particle
+        values, no kernel: unbiased next to walls), a time series."""
+        self.probes.append(Probe(name, "layers", axis=AXES[axis],
+                                 options={"lo": float(lo), "hi": float(hi), "n": int(n)}))
 
     def add_front_tracker(self, name, axis="x", below=None):
         """Largest coordinate along `axis` of the fluid (optionally of fluid below height

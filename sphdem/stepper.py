@@ -49,6 +49,7 @@ class StepParams:
     domain_lo: np.ndarray
     domain_hi: np.ndarray
     periodic: np.ndarray
+    eta2_visc: float = 1e-4     # regulariser of the laminar term, units of h^2
     art_alpha: float = 0.0
     delta_phi: float = 0.1
     hydrostatic_ddt: bool = True
@@ -129,7 +130,7 @@ class Stepper:
         pressure_pass(a["rho"], p.rho0, p.tait_b, p.gamma, self.press)
         interact(a["pos"], a["vel"], a["vel_visc"], a["rho"], self.press, a["mass"], a["kind"],
                  g.lo, g.cell_size, self.cell_start, *g.tables,
-                 p.h, p.rho0, p.c0, p.tait_b, p.gamma, p.nu, p.art_alpha, p.delta_phi,
+                 p.h, p.rho0, p.c0, p.tait_b, p.gamma, p.nu, p.eta2_visc, p.art_alpha, p.delta_phi,
                  p.hydrostatic_ddt, p.gravity, p.body_force,
                  self.acc, self.drho, self.gradc, self.divr, self.dtf)
 

@@ -14,6 +14,11 @@ fluid gives it (pressure + viscosity, no gravity), so m * acc summed over a wall
 force the fluid exerts on that wall; every pair term is antisymmetric, so that force is
 exactly opposite to what the wall exerts on the fluid.
 
+The laminar term takes its own regulariser eta2_visc (in units of h^2): with the usual
+eta^2 = 0.01 h^2 it underestimates the Laplacian of a parabolic profile by 2.0 % at any
+resolution (measured, tests/test_viscous_operator.py), which alone caps Poiseuille
+accuracy at 2 %; particles never come closer than ~dp/2, so 1e-4 h^2 guards r -> 0.
+
 The viscous term sees a wall particle's `vel_visc` (the mDBC no-slip or free-slip
 velocity, or the wall velocity for DBC); continuity and the time-step factor see its
 actual velocity `vel` (English et al. 2022).
@@ -38,7 +43,7 @@ FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
 @njit(cache=True, parallel=True, fastmath=FASTMATH)
 def interact(pos, vel, vel_visc, rho, press, mass, kind,
              lo, cell_size, cell_start, ncell3, nbr, shift, zrun, zshift, nzrun,
-             h, rho0, c0, tait_b, gamma, nu, art_alpha, delta_phi, hydrostatic_ddt,
+             h, rho0, c0, tait_b, gamma, nu, eta2_visc, art_alpha, delta_phi, hydrostatic_ddt,
              gravity, body_force,
              acc, drho, gradc, divr, dt_visc_factor):
     n = pos.shape[0]
@@ -49,6 +54,7 @@ def interact(pos, vel, vel_visc, rho, press, mass, kind,
     inv_h = 1.0 / h
     f_coef = -5.0 * alpha / (h * h)
     eta2 = 0.01 * h * h
+    eta2_v = eta2_visc * h * h
     cut2 = 4.0 * h * h
     ddt_scale = delta_phi * h * c0
     gx = gravity[0] + body_force[0]
@@ -136,7 +142,7 @@ def interact(pos, vel, vel_visc, rho, press, mass, kind,
                             wx = wxa - vel_visc[b, 0]
                             wz = wza - vel_visc[b, iz]
                             wy = (wya - vel_visc[b, 1]) if three_d else 0.0
-                        vf = mb * 4.0 * nu * r2 * fab * inv_r2e / (rhoa + rhob)
+                        vf = mb * 4.0 * nu * r2 * fab / ((r2 + eta2_v) * (rhoa + rhob))
                         if art_alpha > 0.0:
                             wdotr = wx * rx + wy * ry + wz * rz
                             if wdotr < 0.0:

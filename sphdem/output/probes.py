@@ -5,6 +5,7 @@
   NaN where no fluid is within the kernel support;
 * front: largest coordinate of the fluid along an axis (optionally below a height);
 * surface: free-surface height, the largest z of the fluid within a strip around x;
+* layers: mean fluid particle velocity in slabs along an axis (for channel profiles);
 * wall forces: the force of the fluid on each wall (always recorded).
 """
 import csv
@@ -73,6 +74,11 @@ class ProbeSet:
             for i in range(len(pts)):
                 cols += [f"u{ax}_{i}" for ax in self.axis_names] + [f"p_{i}"]
             return cols
+        if pr.kind == "layers":
+            cols = ["t"]
+            for i in range(pr.options["n"]):
+                cols += [f"u{ax}_{i}" for ax in self.axis_names]
+            return cols
         return ["t", "value"]
 
     def sample(self):
@@ -86,6 +92,19 @@ class ProbeSet:
                 row = [t]
                 for i in range(len(pts)):
                     row += vel[i].tolist() + [float(press[i])]
+            elif pr.kind == "layers":
+                o = pr.options
+                x = a["pos"][fluid, self._column(pr.axis)]
+                idx = np.floor((x - o["lo"]) / (o["hi"] - o["lo"]) * o["n"]).astype(int)
+                ok = (idx >= 0) & (idx < o["n"])
+                cnt = np.bincount(idx[ok], minlength=o["n"])[: o["n"]]
+                row = [t]
+                means = np.stack([np.bincount(idx[ok], weights=a["vel"][fluid][ok, k],
+                                              minlength=o["n"])[: o["n"]]
+                                  for k in range(self.dim)], axis=1)
+                with np.errstate(invalid="ignore", divide="ignore"):
+                    means = means / cnt[:, None]
+                row += means.reshape(-1).tolist()
             elif pr.kind == "front":
                 col = self._column(pr.axis)
                 sel = fluid
