@@ -26,6 +26,7 @@ PARAMS = {
     "nu": (1e-6, "kinematic viscosity (m^2/s)"),
     "shifting": ("none", "shifting model"),
     "c0": (0.0, "sound speed (m/s); 0 = choose from the scene"),
+    "U": (0.0, "velocity scale for c0 (m/s); 0 = sqrt(2 g H)"),
     "coefh": (1.0, "h = coefh sqrt(2) dp"),
     "g": (9.81, "gravity (m/s^2)"),
 }
@@ -42,6 +43,7 @@ def build(p):
     s.artificial_alpha = p["alpha"]
     s.diffusion = p["diffusion"]
     s.shifting = p["shifting"]
+    s.velocity_scale = p["U"] or None
     s.t_end = p["t_end"]
     s.output_interval = p["t_end"] / 10
     s.probe_interval = p["t_end"] / 200
@@ -77,4 +79,5 @@ def evaluate(run):
     out["pressure_noise"] = float(np.std(pr[deep] - hydrostatic_pressure(z[deep], rho0, g, H))
                                   / (rho0 * g * H))
     out["max_speed"] = float(np.abs(run.fluid("vel")).max())
+    out["density_error_max"] = float(np.abs(run.fluid("rho") / rho0 - 1.0).max())
     return out

@@ -1,5 +1,5 @@
-"""2D plane Poiseuille flow: fluid between plates at z = 0 and z = L, periodic in x,
-driven from rest by a body force F along x.
+"""Plane Poiseuille flow: fluid between plates at z = 0 and z = L, periodic in x (and in y
+with --set dim=3, the same channel extruded), driven from rest by a body force F along x.
 
 Reference: the start-up series solution of Morris et al. (1997), eq. 23
 (sphdem.analytic.poiseuille), u_max = F L^2 / (8 nu), Re = u_max L / nu. summary.json
@@ -10,7 +10,7 @@ written, but is biased next to walls), and the wall shear stress against mu du/d
 """
 import numpy as np
 
-from sphdem import Fluid, Plane, Scene
+from sphdem import Box, Fluid, Plane, Scene
 from sphdem.analytic import layer_profile, poiseuille, profile_errors
 
 PARAMS = {
@@ -28,6 +28,7 @@ PARAMS = {
     "c0": (0.0, "sound speed (m/s); 0 = choose from the scene"),
     "coefh": (1.0, "h = coefh sqrt(2) dp"),
     "frames": (10, "number of output frames"),
+    "dim": (2, "2, or 3 for the plane channel extruded along a periodic y"),
 }
 
 
@@ -43,15 +44,17 @@ def build(p):
     L, nu = p["L"], p["nu"]
     dp = L / p["n_gap"]
     lx = p["n_length"] * dp
-    s = Scene(dim=2, dp=dp, coefh=p["coefh"], gravity=(0, 0, 0), body_force=(force(p), 0, 0),
+    ly = lx if int(p["dim"]) == 3 else 0.0
+    s = Scene(dim=int(p["dim"]), dp=dp, coefh=p["coefh"], gravity=(0, 0, 0), body_force=(force(p), 0, 0),
               fluid=Fluid(rho0=1000.0, nu=nu, c0=p["c0"] or None))
     s.set_periodic("x", 0.0, lx)
-    from sphdem import Box
-    s.add_fluid(Box((0, 0, 0), (lx, 0, L)))
+    if ly:
+        s.set_periodic("y", 0.0, ly)
+    s.add_fluid(Box((0, 0, 0), (lx, ly, L)))
     layers = p["wall_layers"] or None
-    s.add_wall(Plane((0, 0, 0), (0, 0, 1), (0, 0, 0), (lx, 0, 0)), name="bottom",
+    s.add_wall(Plane((0, 0, 0), (0, 0, 1), (0, 0, 0), (lx, ly, 0)), name="bottom",
                model=p["wall"], layers=layers)
-    s.add_wall(Plane((0, 0, L), (0, 0, -1), (0, 0, L), (lx, 0, L)), name="top",
+    s.add_wall(Plane((0, 0, L), (0, 0, -1), (0, 0, L), (lx, ly, L)), name="top",
                model=p["wall"], layers=layers)
     s.velocity_scale = umax(p)
     s.length_scale = L
@@ -73,7 +76,7 @@ def channel_report(run, reference, scale):
     L = p["L"]
     dp = L / p["n_gap"]
     pos = run.fluid("pos")
-    zm, um = layer_profile(pos[:, 1], run.fluid("vel")[:, 0], dp)
+    zm, um = layer_profile(pos[:, -1], run.fluid("vel")[:, 0], dp)
     t = run.state.time
     uref = reference(zm, t)
     linf, l2 = profile_errors(um, uref, scale)
@@ -85,8 +88,12 @@ def channel_report(run, reference, scale):
             continue
         us = np.array([layers[f"ux_{k}"][i] for k in range(p["n_gap"])])
         startup.append([float(ti), profile_errors(us, reference(zl, ti), scale)[0]])
+    err = np.abs(um - uref) / scale
+    rho = run.fluid("rho")
     return {
         "linf_error_rel": linf, "l2_error_rel": l2, "u_scale": scale,
+        "near_wall_error_rel": float(max(err[0], err[-1])),
+        "density_error_max": float(np.abs(rho / 1000.0 - 1.0).max()),
         "profile_z": zm.tolist(), "profile_u": um.tolist(), "profile_ref": uref.tolist(),
         "startup_linf_rel": startup,
         "startup_max_linf_rel": max(e for _, e in startup) if startup else None,
@@ -102,7 +109,8 @@ def evaluate(run):
     f = run.probes["wall_forces"]
     lx = p["n_length"] * L / p["n_gap"]
     late = f["t"] >= 0.9 * f["t"][-1]
-    tau = float(np.mean(f["bottom_Fx"][late])) / lx
+    area = lx * (lx if int(p["dim"]) == 3 else 1.0)
+    tau = float(np.mean(f["bottom_Fx"][late])) / area
     tau_ref = 1000.0 * nu * F * L / (2 * nu)  # mu du/dz at z = 0 (steady)
     out.update(wall_shear=tau, wall_shear_ref=tau_ref, wall_shear_rel_error=(tau - tau_ref) / tau_ref)
     return out

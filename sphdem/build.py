@@ -167,6 +167,7 @@ def build(scene):
         dim=dim, dp=dp, h=h, rho0=fluid.rho0, c0=c0, tait_b=b, gamma=fluid.gamma, nu=nu,
         gravity=gravity, body_force=body, domain_lo=dlo, domain_hi=dhi, periodic=periodic,
         art_alpha=art, eta2_visc=scene.eta2_viscous,
+        ddt_gravity=np.where(periodic, 0.0, gravity),
         delta_phi=0.0 if scene.diffusion == "none" else scene.delta_phi,
         hydrostatic_ddt=scene.diffusion == "fourtakas",
         shifting=scene.shifting == "lind", shift_a=scene.shift_a, cfl=scene.cfl,

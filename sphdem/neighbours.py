@@ -21,6 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
+from .geometry import SceneError
+
 SPLIT = 2
 
 
@@ -60,7 +62,7 @@ def make_grid(lo, hi, cutoff, periodic):
     ncell = np.maximum(np.floor(extent * SPLIT / cutoff).astype(np.int64), 1)
     for k in range(dim):
         if periodic[k] and ncell[k] < 2 * SPLIT + 1:
-            raise ValueError(
+            raise SceneError(
                 f"periodic length along axis {k} is {extent[k]:.4g}, shorter than "
                 f"{(2 * SPLIT + 1) / SPLIT:g} x the kernel support ({cutoff:.4g}); "
                 f"lengthen the periodic domain or refine dp")

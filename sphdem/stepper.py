@@ -49,6 +49,7 @@ class StepParams:
     domain_lo: np.ndarray
     domain_hi: np.ndarray
     periodic: np.ndarray
+    ddt_gravity: np.ndarray = None  # gravity of the hydrostatic part of the DDT (None: gravity)
     eta2_visc: float = 1e-4     # regulariser of the laminar term, units of h^2
     art_alpha: float = 0.0
     delta_phi: float = 0.1
@@ -132,6 +133,7 @@ class Stepper:
                  g.lo, g.cell_size, self.cell_start, *g.tables,
                  p.h, p.rho0, p.c0, p.tait_b, p.gamma, p.nu, p.eta2_visc, p.art_alpha, p.delta_phi,
                  p.hydrostatic_ddt, p.gravity, p.body_force,
+                 p.gravity if p.ddt_gravity is None else p.ddt_gravity,
                  self.acc, self.drho, self.gradc, self.divr, self.dtf)
 
     def time_step(self):

@@ -49,3 +49,19 @@ def test_couette(case, run_case):
     s, _ = run_case(case("couette_2d"), {"Re": 1.0, "n_gap": 20})
     assert s["linf_error_rel"] < 0.05
     assert s["startup_max_linf_rel"] < 0.05
+
+
+def test_poiseuille_3d_extruded(case, run_case):
+    """The same plane channel in 3D (periodic x and y) against the same series."""
+    s, _ = run_case(case("poiseuille_2d"), {"dim": 3, "n_gap": 10, "n_length": 10})
+    assert s["linf_error_rel"] < 0.05
+    assert abs(s["wall_shear_rel_error"]) < 0.02
+
+
+def test_film_nusselt(case, run_case):
+    """Viscous film at Re = 1 on a 10 degree slope (issue 3 targets: surface speed 1 %,
+    profile 2 %)."""
+    s, _ = run_case(case("film_2d"), {"Re": 1.0, "n_depth": 20})
+    assert abs(s["surface_velocity_rel_error"]) < 0.01
+    assert s["linf_error_rel"] < 0.02
+    assert abs(s["film_depth"] / 0.01 - 1) < 0.01

@@ -53,7 +53,7 @@ def _ddt_rate(hydrostatic, theta):
     out = [np.zeros((N, 2)), np.zeros(N), np.zeros((N, 2)), np.zeros(N), np.zeros(N)]
     interact(pos, z2, z2.copy(), rho, press, np.full(N, rho0 * dp * dp),
              np.full(N, FLUID, np.int8), grid.lo, grid.cell_size, start, *grid.tables,
-             h, rho0, c0, b, gamma, 0.0, 1e-4, 0.0, 0.1, hydrostatic, g, np.zeros(2), *out)
+             h, rho0, c0, b, gamma, 0.0, 1e-4, 0.0, 0.1, hydrostatic, g, np.zeros(2), g, *out)
     top = pos[:, 1] > n * dp - 2 * h
     return out[1], top
 

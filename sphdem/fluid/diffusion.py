@@ -2,7 +2,9 @@
 
 * Fourtakas et al. (2019): psi_ab = 2 (rho_ab^T - rho_ab^H) r_ab / (r^2 + eta^2), with the
   hydrostatic part rho_ab^H = rho0[(1 + P^H_ab/B)^(1/gamma) - 1], P^H_ab = rho0 g . r_ab.
-  The full gravity vector keeps it exact on a rotated-gravity (inclined) channel.
+  The full gravity vector keeps it exact on a rotated-gravity (inclined) channel; along
+  a periodic axis the pressure cannot vary, so there the component is dropped (a
+  periodic film on a slope is hydrostatic across the film only).
 * Molteni & Colagrossi (2009): the same with rho^H = 0.
 The term enters as h c0 delta_phi sum_b psi_ab . grad_a W_ab V_b.
 """

@@ -44,7 +44,7 @@ FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
 def interact(pos, vel, vel_visc, rho, press, mass, kind,
              lo, cell_size, cell_start, ncell3, nbr, shift, zrun, zshift, nzrun,
              h, rho0, c0, tait_b, gamma, nu, eta2_visc, art_alpha, delta_phi, hydrostatic_ddt,
-             gravity, body_force,
+             gravity, body_force, ddt_gravity,
              acc, drho, gradc, divr, dt_visc_factor):
     n = pos.shape[0]
     dim = pos.shape[1]
@@ -60,9 +60,9 @@ def interact(pos, vel, vel_visc, rho, press, mass, kind,
     gx = gravity[0] + body_force[0]
     gz = gravity[iz] + body_force[iz]
     gy = gravity[1] + body_force[1] if three_d else 0.0
-    hgx = gravity[0]
-    hgz = gravity[iz]
-    hgy = gravity[1] if three_d else 0.0
+    hgx = ddt_gravity[0]
+    hgz = ddt_gravity[iz]
+    hgy = ddt_gravity[1] if three_d else 0.0
     for a in prange(n):
         ka = kind[a]
         a_fluid = ka == FLUID
