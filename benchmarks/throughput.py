@@ -5,7 +5,7 @@ thread count, with the split of time between neighbour search, interaction and
 integration. Medians of --repeats timed blocks (the machines are noisy).
 
     python benchmarks/throughput.py                      # 2D and 3D dam break, ~100k particles
-    python benchmarks/throughput.py --cases dambreak_2d --threads 2 --set wall=dbc
+    python benchmarks/throughput.py --cases tank_2d --threads 2 --set wall=dbc   # vs mdbc
 """
 import argparse
 import json
@@ -27,7 +27,10 @@ CASES = {
     # about 100k particles each
     "dambreak_2d": ("dambreak_2d", {"n_width": 215}),
     "dambreak_3d": ("dambreak_2d", {"dim": 3, "n_width": 25, "width_3d": 1.0}),
+    # still tank for the mDBC / DBC cost ratio (--set wall=dbc)
+    "tank_2d": ("hydrostatic_2d", {"n_depth": 300}),
 }
+DEFAULT_CASES = ("dambreak_2d", "dambreak_3d")
 
 
 def measure(case_key, threads, steps, repeats, extra_sets):
@@ -59,7 +62,7 @@ def measure(case_key, threads, steps, repeats, extra_sets):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--cases", nargs="+", default=list(CASES))
+    ap.add_argument("--cases", nargs="+", default=list(DEFAULT_CASES), choices=list(CASES))
     ap.add_argument("--threads", nargs="+", type=int, default=[1, 2])
     ap.add_argument("--steps", type=int, default=20)
     ap.add_argument("--repeats", type=int, default=5)
