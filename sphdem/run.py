@@ -74,11 +74,10 @@ class Simulation:
         self.threads = choose_threads(self.stepper.state.n, threads)
 
     # -- output -------------------------------------------------------------------
-    def _fields(self, mask):
+    def _fields(self, mask, press):
         a = self.stepper.state.arrays
         p = self.params
-        press = tait_pressure(a["rho"][mask], p.rho0, p.tait_b, p.gamma)
-        return {"velocity": to_xyz(a["vel"][mask], p.dim), "pressure": press,
+        return {"velocity": to_xyz(a["vel"][mask], p.dim), "pressure": press[mask],
                 "density": a["rho"][mask], "kind": a["kind"][mask].astype(np.int32),
                 "id": a["pid"][mask]}
 
@@ -90,6 +89,7 @@ class Simulation:
         frames = os.path.join(self.out, "frames")
         os.makedirs(frames, exist_ok=True)
         fluid = a["kind"] == FLUID
+        press = tait_pressure(a["rho"], self.params.rho0, self.params.tait_b, self.params.gamma)
         if self.write_vtk:
             vtk_dir = os.path.join(self.out, "vtk")
             os.makedirs(vtk_dir, exist_ok=True)
@@ -97,7 +97,7 @@ class Simulation:
                 if not mask.any():
                     continue
                 name = f"{part}_{self.frame:05d}.vtp"
-                fields = self._fields(mask)
+                fields = self._fields(mask, press)
                 if part == "walls":
                     fields["wall_id"] = a["wall_id"][mask]
                     fields["normal"] = to_xyz(a["normal"][mask], self.params.dim)
@@ -105,7 +105,6 @@ class Simulation:
                           fields)
                 self.pvd[part].append((st.time, name))
                 write_pvd(os.path.join(vtk_dir, f"{part}.pvd"), self.pvd[part])
-        press = tait_pressure(a["rho"], self.params.rho0, self.params.tait_b, self.params.gamma)
         write_frame(os.path.join(frames, f"frame_{self.frame:05d}.h5"), st.time, st.step,
                     {"pos": a["pos"], "vel": a["vel"], "rho": a["rho"], "pressure": press,
                      "kind": a["kind"], "id": a["pid"], "wall_id": a["wall_id"]},

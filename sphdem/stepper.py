@@ -10,6 +10,7 @@ size carries a margin (`CELL_MARGIN`) that covers the half-step displacement, wh
 checked (a Mach number above ~0.25 is itself a failure of weak compressibility).
 """
 import math
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -159,15 +160,14 @@ class Stepper:
 
     # -- one step ---------------------------------------------------------------
     def step(self):
-        import time as _time
         st = self.state
         p = self.p
         t = st.time
-        t0 = _time.perf_counter()
+        t0 = time.perf_counter()
         self.sort()
-        t1 = _time.perf_counter()
+        t1 = time.perf_counter()
         self.rates(t)
-        t2 = _time.perf_counter()
+        t2 = time.perf_counter()
         dt = self.time_step()
         if self.dt_initial is None:
             self.dt_initial = dt
@@ -182,9 +182,9 @@ class Stepper:
             self._fail(f"a particle moves {half_disp / p.h:.3f} h in half a step: the flow "
                        f"is too fast for c0 = {p.c0:.4g} m/s (Mach > {CELL_MARGIN / (0.5 * p.cfl):.2f}); "
                        f"raise c0", "mach", None)
-        t3 = _time.perf_counter()
+        t3 = time.perf_counter()
         self.rates(t + 0.5 * dt)
-        t4 = _time.perf_counter()
+        t4 = time.perf_counter()
         if self.has_walls:
             ig.set_wall_velocity(a["kind"], a["wall_id"], self.wall_velocities(t + dt),
                                  a["vel"], a["vel_visc"])
@@ -198,7 +198,7 @@ class Stepper:
         st.step += 1
         self.last_dt = dt
         self.check()
-        t5 = _time.perf_counter()
+        t5 = time.perf_counter()
         self.timings["neighbours"] += t1 - t0
         self.timings["interaction"] += (t2 - t1) + (t4 - t3)
         self.timings["integration"] += (t3 - t2) + (t5 - t4)
