@@ -127,6 +127,19 @@ def health_check(kind, pos, vel, rho, lo, hi, periodic, rho_min, rho_max, v_max,
 
 
 @njit(cache=True)
+def max_speed(vel):
+    """max_i |v_i| without a temporary array."""
+    best = 0.0
+    for i in range(vel.shape[0]):
+        v2 = 0.0
+        for k in range(vel.shape[1]):
+            v2 += vel[i, k] * vel[i, k]
+        if v2 > best:
+            best = v2
+    return math.sqrt(best)
+
+
+@njit(cache=True)
 def fluid_max_accel(kind, acc):
     """max |a| over fluid particles and its index (NaN propagates as +inf)."""
     n = kind.size

@@ -177,7 +177,7 @@ class Stepper:
         a = st.arrays
         ig.predictor(a["kind"], a["pos"], a["vel"], a["rho"], self.acc, self.drho, dt,
                      self.pos_n, self.vel_n, self.rho_n)
-        half_disp = 0.5 * dt * float(np.sqrt((self.vel_n ** 2).sum(axis=1).max()))
+        half_disp = 0.5 * dt * ig.max_speed(self.vel_n)
         if half_disp > CELL_MARGIN * p.h:
             self._fail(f"a particle moves {half_disp / p.h:.3f} h in half a step: the flow "
                        f"is too fast for c0 = {p.c0:.4g} m/s (Mach > {CELL_MARGIN / (0.5 * p.cfl):.2f}); "

@@ -52,6 +52,7 @@ class ProbeSet:
 
     def __init__(self, scene, stepper):
         self.dim = scene.dim
+        self.column = scene.axis_index
         self.stepper = stepper
         self.probes = []
         for pr in scene.probes:
@@ -94,7 +95,7 @@ class ProbeSet:
                     row += vel[i].tolist() + [float(press[i])]
             elif pr.kind == "layers":
                 o = pr.options
-                x = a["pos"][fluid, self._column(pr.axis)]
+                x = a["pos"][fluid, self.column(pr.axis)]
                 idx = np.floor((x - o["lo"]) / (o["hi"] - o["lo"]) * o["n"]).astype(int)
                 ok = (idx >= 0) & (idx < o["n"])
                 cnt = np.bincount(idx[ok], minlength=o["n"])[: o["n"]]
@@ -106,7 +107,7 @@ class ProbeSet:
                     means = means / cnt[:, None]
                 row += means.reshape(-1).tolist()
             elif pr.kind == "front":
-                col = self._column(pr.axis)
+                col = self.column(pr.axis)
                 sel = fluid
                 if pr.options.get("below") is not None:
                     sel = fluid & (a["pos"][:, -1] < pr.options["below"])
@@ -119,11 +120,6 @@ class ProbeSet:
         if self.wall_names:
             f = self.stepper.wall_forces()[: len(self.wall_names)]
             self.series["wall_forces"]["rows"].append([t] + f.reshape(-1).tolist())
-
-    def _column(self, axis):
-        if self.dim == 3:
-            return axis
-        return {0: 0, 2: 1}[axis]
 
     def arrays(self):
         """{name: {column: np.ndarray}}."""
