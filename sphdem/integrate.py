@@ -1,91 +1,189 @@
-"""Compiled update kernels of the symplectic position-Verlet scheme (Leimkuhler et al.
-1996, as in Dominguez et al. 2022 and the supplement of Lapillonne et al. 2025, S.1-S.2),
-Lind et al. (2012) particle shifting, prescribed wall motion, periodic wrapping and the
-per-step health check. The order of calls lives in stepper.py.
+"""Compiled update kernels of the time-integration schemes, Lind et al. (2012) particle
+shifting, prescribed wall motion, periodic wrapping and the per-step health check. The
+order of calls lives in stepper.py.
+
+* Symplectic position Verlet (Leimkuhler et al. 1996, as in Dominguez et al. 2022 and the
+  supplement of Lapillonne et al. 2025, S.1-S.2): `predictor`, `corrector`.
+* Verlet (Verlet 1967) with an Euler step every N steps to keep the two interleaved
+  solutions together (Monaghan 1992; the default scheme of DualSPHysics, Dominguez et al.
+  2022): `verlet_update`.
+
+Fluid particles are the index range [0, n_fluid) (neighbours.py); the solid kernels take
+the solid range or the list of solids with fluid in reach, so a static solid far from
+fluid is never touched. Each parallel loop runs over one chunk per thread and returns
+per-chunk maxima, so no serial reduction follows.
 """
 import math
 
 from numba import njit, prange
 
-from .kinds import FLUID, WALL_DBC
+from .kinds import WALL_DBC
 
 
 @njit(cache=True, parallel=True)
-def set_wall_velocity(kind, wall_id, wall_vel, vel, vel_visc):
-    """Wall particles take the velocity of their wall; DBC walls also see it in viscosity."""
+def set_solid_velocity(first, last, wall_id, wall_vel, vel, vel_visc):
+    """Particles first .. last - 1 take the velocity of their wall; DBC walls also see it in
+    viscosity (mDBC overwrites vel_visc of the walls it treats)."""
     dim = vel.shape[1]
-    for i in prange(kind.size):
-        if kind[i] != FLUID:
-            for k in range(dim):
-                vel[i, k] = wall_vel[wall_id[i], k]
-                vel_visc[i, k] = wall_vel[wall_id[i], k]
+    for i in prange(first, last):
+        for k in range(dim):
+            vel[i, k] = wall_vel[wall_id[i], k]
+            vel_visc[i, k] = wall_vel[wall_id[i], k]
 
 
 @njit(cache=True, parallel=True)
-def predictor(kind, pos, vel, rho, acc, drho, dt, pos_n, vel_n, rho_n):
-    """r^{n+1/2} = r^n + dt/2 v^n, v^{n+1/2} = v^n + dt/2 a^n, rho^{n+1/2} = rho^n + dt/2 drho^n.
-    Keeps the state at n in pos_n, vel_n, rho_n. Wall velocities are set separately."""
+def predictor(pos, vel, rho, acc, drho, dt, pos_n, vel_n, rho_n, bounds, chunk_max):
+    """Fluid particles bounds[0] .. bounds[-1] - 1:
+    r^{n+1/2} = r^n + dt/2 v^n, v^{n+1/2} = v^n + dt/2 a^n, rho^{n+1/2} = rho^n + dt/2 drho^n,
+    keeping the state at n in pos_n, vel_n, rho_n; chunk_max[c] = max |v^n|^2 of chunk c."""
     dim = pos.shape[1]
     half = 0.5 * dt
-    for i in prange(kind.size):
-        rho_n[i] = rho[i]
+    for c in prange(bounds.size - 1):
+        vmax2 = 0.0
+        for i in range(bounds[c], bounds[c + 1]):
+            rho_n[i] = rho[i]
+            rho[i] += half * drho[i]
+            v2 = 0.0
+            for k in range(dim):
+                pos_n[i, k] = pos[i, k]
+                vel_n[i, k] = vel[i, k]
+                v2 += vel[i, k] * vel[i, k]
+                pos[i, k] += half * vel[i, k]
+                vel[i, k] += half * acc[i, k]
+            if not (v2 <= vmax2):
+                vmax2 = v2 if math.isfinite(v2) else math.inf
+        chunk_max[c] = vmax2
+
+
+@njit(cache=True, parallel=True)
+def corrector(pos, vel, rho, acc, drho, dt, pos_n, vel_n, rho_n, bounds):
+    """Fluid: v^{n+1} = v^n + dt a^{n+1/2}; r^{n+1} = r^n + dt (v^n + v^{n+1})/2;
+    rho^{n+1} = rho^n (2 - eps)/(2 + eps), eps = -drho^{n+1/2} dt / rho^{n+1/2}."""
+    dim = pos.shape[1]
+    for c in prange(bounds.size - 1):
+        for i in range(bounds[c], bounds[c + 1]):
+            for k in range(dim):
+                v = vel_n[i, k] + dt * acc[i, k]
+                vel[i, k] = v
+                pos[i, k] = pos_n[i, k] + 0.5 * dt * (vel_n[i, k] + v)
+            eps = -drho[i] * dt / rho[i]
+            rho[i] = rho_n[i] * (2.0 - eps) / (2.0 + eps)
+
+
+@njit(cache=True, parallel=True)
+def solid_predictor(first, last, pos, vel, dt, pos_n, vel_n):
+    """Prescribed-motion solids first .. last - 1: r^{n+1/2} = r^n + dt/2 v^n, keeping r^n
+    and v^n (dt = 2 x the step gives the Verlet update r^{n+1} = r^n + dt v^n)."""
+    dim = pos.shape[1]
+    for i in prange(first, last):
         for k in range(dim):
             pos_n[i, k] = pos[i, k]
             vel_n[i, k] = vel[i, k]
-            pos[i, k] += half * vel[i, k]
-        if kind[i] == FLUID:
-            for k in range(dim):
-                vel[i, k] += half * acc[i, k]
-            rho[i] += half * drho[i]
-        elif kind[i] == WALL_DBC:
-            rho[i] += half * drho[i]
+            pos[i, k] += 0.5 * dt * vel[i, k]
 
 
 @njit(cache=True, parallel=True)
-def corrector(kind, pos, vel, rho, acc, drho, dt, rho0, pos_n, vel_n, rho_n):
-    """v^{n+1} = v^n + dt a^{n+1/2}; r^{n+1} = r^n + dt (v^n + v^{n+1})/2;
-    rho^{n+1} = rho^n (2 - eps)/(2 + eps), eps = -drho^{n+1/2} dt / rho^{n+1/2}.
-    Wall velocities at n+1 must already be in `vel` for wall particles."""
+def solid_corrector(first, last, pos, vel, dt, pos_n, vel_n):
+    """r^{n+1} = r^n + dt (v^n + v^{n+1})/2, with v^{n+1} already in vel."""
     dim = pos.shape[1]
-    for i in prange(kind.size):
-        ki = kind[i]
-        if ki == FLUID:
-            for k in range(dim):
-                vel[i, k] = vel_n[i, k] + dt * acc[i, k]
+    for i in prange(first, last):
         for k in range(dim):
             pos[i, k] = pos_n[i, k] + 0.5 * dt * (vel_n[i, k] + vel[i, k])
-        if ki == FLUID or ki == WALL_DBC:
-            eps = -drho[i] * dt / rho[i]
-            r = rho_n[i] * (2.0 - eps) / (2.0 + eps)
-            if ki == WALL_DBC and r < rho0:
-                r = rho0  # walls stay repulsive (Crespo et al. 2007 practice)
-            rho[i] = r
+
+
+@njit(cache=True)
+def dbc_density_predictor(kind, rho, drho, dt, rho_n, active, n_active):
+    """DBC wall particles with fluid in reach: rho^{n+1/2} = rho^n + dt/2 drho^n (solids out
+    of reach have drho = 0 and keep their density)."""
+    for k in range(n_active):
+        b = active[k]
+        rho_n[b] = rho[b]
+        if kind[b] == WALL_DBC:
+            rho[b] += 0.5 * dt * drho[b]
+
+
+@njit(cache=True)
+def dbc_density_corrector(kind, rho, drho, dt, rho0, rho_n, active, n_active):
+    """As `corrector` for the density of DBC walls, floored at rho0 so walls stay
+    repulsive (Crespo et al. 2007 practice)."""
+    for k in range(n_active):
+        b = active[k]
+        if kind[b] == WALL_DBC:
+            eps = -drho[b] * dt / rho[b]
+            r = rho_n[b] * (2.0 - eps) / (2.0 + eps)
+            rho[b] = r if r >= rho0 else rho0
 
 
 @njit(cache=True, parallel=True)
-def apply_shifting(kind, pos, gradc, divr, coef, surface_div, max_shift):
-    """Lind et al. (2012): dr = -coef grad C, coef = A h^2 / 2, each component capped at
-    `max_shift` (0.1 dp, as DualSPHysics). Particles whose position divergence is below
-    `surface_div` lie on the free surface, where only the part of dr tangent to the
-    surface may be kept; with the surface normal taken as -grad C/|grad C| (Lind et al.
-    2012) that part is zero, so surface particles are not shifted."""
+def verlet_update(pos, vel, rho, acc, drho, dt, euler, vel_prev, rho_prev, bounds, chunk_max):
+    """Fluid particles bounds[0] .. bounds[-1] - 1, one Verlet step (Verlet 1967):
+      r^{n+1} = r^n + dt v^n + dt^2/2 a^n,
+      v^{n+1} = v^{n-1} + 2 dt a^n, rho^{n+1} = rho^{n-1} + 2 dt drho^n,
+    or, when `euler`, v^{n+1} = v^n + dt a^n, rho^{n+1} = rho^n + dt drho^n (Monaghan 1992).
+    vel_prev, rho_prev hold the state at n-1 and leave with the state at n;
+    chunk_max[c] = max |v^n|^2 of chunk c."""
     dim = pos.shape[1]
-    for i in prange(kind.size):
-        if kind[i] != FLUID or divr[i] < surface_div:
-            continue
-        for k in range(dim):
-            d = -coef * gradc[i, k]
-            if d > max_shift:
-                d = max_shift
-            elif d < -max_shift:
-                d = -max_shift
-            pos[i, k] += d
+    half_dt2 = 0.5 * dt * dt
+    for c in prange(bounds.size - 1):
+        vmax2 = 0.0
+        for i in range(bounds[c], bounds[c + 1]):
+            v2 = 0.0
+            for k in range(dim):
+                v = vel[i, k]
+                v2 += v * v
+                pos[i, k] += dt * v + half_dt2 * acc[i, k]
+                if euler:
+                    vel[i, k] = v + dt * acc[i, k]
+                else:
+                    vel[i, k] = vel_prev[i, k] + 2.0 * dt * acc[i, k]
+                vel_prev[i, k] = v
+            r = rho[i]
+            rho[i] = (r + dt * drho[i]) if euler else (rho_prev[i] + 2.0 * dt * drho[i])
+            rho_prev[i] = r
+            if not (v2 <= vmax2):
+                vmax2 = v2 if math.isfinite(v2) else math.inf
+        chunk_max[c] = vmax2
+
+
+@njit(cache=True)
+def dbc_density_verlet(kind, rho, drho, dt, euler, rho0, rho_prev, active, n_active):
+    """`verlet_update` for the density of DBC walls with fluid in reach, floored at rho0.
+    Out of reach, drho = 0 and rho_prev = rho, so the density stays as it is."""
+    for k in range(n_active):
+        b = active[k]
+        r = rho[b]
+        if kind[b] == WALL_DBC:
+            new = (r + dt * drho[b]) if euler else (rho_prev[b] + 2.0 * dt * drho[b])
+            rho[b] = new if new >= rho0 else rho0
+        rho_prev[b] = r
 
 
 @njit(cache=True, parallel=True)
-def wrap_periodic(pos, lo, hi, periodic):
+def apply_shifting(pos, gradc, divr, coef, surface_div, max_shift, bounds):
+    """Lind et al. (2012), fluid particles bounds[0] .. bounds[-1] - 1: dr = -coef grad C,
+    coef = A h^2 / 2, each component capped at `max_shift` (0.1 dp, as DualSPHysics).
+    Particles whose position divergence is below `surface_div` lie on the free surface,
+    where only the part of dr tangent to the surface may be kept; with the surface normal
+    taken as -grad C/|grad C| (Lind et al. 2012) that part is zero, so surface particles
+    are not shifted."""
     dim = pos.shape[1]
-    for i in prange(pos.shape[0]):
+    for c in prange(bounds.size - 1):
+        for i in range(bounds[c], bounds[c + 1]):
+            if divr[i] < surface_div:
+                continue
+            for k in range(dim):
+                d = -coef * gradc[i, k]
+                if d > max_shift:
+                    d = max_shift
+                elif d < -max_shift:
+                    d = -max_shift
+                pos[i, k] += d
+
+
+@njit(cache=True, parallel=True)
+def wrap_periodic(pos, first, last, lo, hi, periodic):
+    dim = pos.shape[1]
+    for i in prange(first, last):
         for k in range(dim):
             if periodic[k]:
                 length = hi[k] - lo[k]
@@ -95,61 +193,52 @@ def wrap_periodic(pos, lo, hi, periodic):
                     pos[i, k] += length
 
 
-@njit(cache=True)
-def health_check(kind, pos, vel, rho, lo, hi, periodic, rho_min, rho_max, v_max, bad):
-    """Flags, per fluid particle, bad[i] = 1 non-finite, 2 density outside the band,
-    3 outside the domain, 4 speed above v_max; returns the number flagged."""
+@njit(cache=True, parallel=True)
+def health_check(pos, vel, rho, lo, hi, periodic, rho_min, rho_max, v_warn, bounds, bad,
+                 chunk_count):
+    """Flags, per fluid particle (bounds[0] .. bounds[-1] - 1), bad[i] = 1 non-finite,
+    2 density outside the band, 3 outside the domain, 4 speed above v_warn (0 if fine);
+    chunk_count[c] = (flagged 1-3, flagged 4) of chunk c."""
     dim = pos.shape[1]
-    count = 0
-    for i in range(kind.size):
-        bad[i] = 0
-        if kind[i] != FLUID:
-            continue
-        finite = math.isfinite(rho[i])
-        for k in range(dim):
-            finite = finite and math.isfinite(pos[i, k]) and math.isfinite(vel[i, k])
-        if not finite:
-            bad[i] = 1
-        elif rho[i] < rho_min or rho[i] > rho_max:
-            bad[i] = 2
-        else:
-            v2 = 0.0
+    for c in prange(bounds.size - 1):
+        broken = 0
+        fast = 0
+        for i in range(bounds[c], bounds[c + 1]):
+            flag = 0
+            finite = math.isfinite(rho[i])
             for k in range(dim):
-                v2 += vel[i, k] * vel[i, k]
-            if v2 > v_max * v_max:
-                bad[i] = 4
-            for k in range(dim):
-                if bad[i] == 0 and not periodic[k] and (pos[i, k] < lo[k] or pos[i, k] > hi[k]):
-                    bad[i] = 3
-        if bad[i] != 0:
-            count += 1
-    return count
+                finite = finite and math.isfinite(pos[i, k]) and math.isfinite(vel[i, k])
+            if not finite:
+                flag = 1
+            elif rho[i] < rho_min or rho[i] > rho_max:
+                flag = 2
+            else:
+                for k in range(dim):
+                    if not periodic[k] and (pos[i, k] < lo[k] or pos[i, k] > hi[k]):
+                        flag = 3
+                if flag == 0:
+                    v2 = 0.0
+                    for k in range(dim):
+                        v2 += vel[i, k] * vel[i, k]
+                    if v2 > v_warn * v_warn:
+                        flag = 4
+            bad[i] = flag
+            if flag == 4:
+                fast += 1
+            elif flag != 0:
+                broken += 1
+        chunk_count[c, 0] = broken
+        chunk_count[c, 1] = fast
 
 
 @njit(cache=True)
-def max_speed(vel):
-    """max_i |v_i| without a temporary array."""
+def fluid_max_speed(vel, n_fluid):
+    """max |v| over the fluid (for the Mach report)."""
     best = 0.0
-    for i in range(vel.shape[0]):
+    for i in range(n_fluid):
         v2 = 0.0
         for k in range(vel.shape[1]):
             v2 += vel[i, k] * vel[i, k]
         if v2 > best:
             best = v2
-    return math.sqrt(best)
-
-
-@njit(cache=True)
-def fluid_max_accel(kind, acc):
-    """max |a| over fluid particles and its index (NaN propagates as +inf)."""
-    n = kind.size
-    dim = acc.shape[1]
-    best = 0.0
-    for i in range(n):
-        if kind[i] == FLUID:
-            a2 = 0.0
-            for k in range(dim):
-                a2 += acc[i, k] * acc[i, k]
-            if not (a2 <= best):  # catches NaN
-                best = a2 if math.isfinite(a2) else math.inf
     return math.sqrt(best)

@@ -1,8 +1,15 @@
 """Cell-linked-list neighbour search (Monaghan & Lattanzio 1985; Dominguez et al. 2011).
 
-Owns the fixed background grid over the domain, the binning of particles into cells, the
-counting sort that reorders every per-particle array by cell (so pair loops read memory
-nearly sequentially) and the stencil tables the pair loops walk.
+Owns the fixed background grid over the domain, the counting sort that orders particles
+by cell, the one stencil walk every pass shares (`stencil_runs`), the list of solid
+particles that have fluid within reach, and the split of a pass's work between threads.
+
+Memory layout. Fluid particles occupy indices [0, n_fluid) and solid particles (walls,
+later grains) [n_fluid, n). Each block is sorted by cell on its own and has its own
+`cell_start` table (absolute indices), so a fluid particle walks the fluid table and the
+solid table, and a solid particle walks the fluid table only: a solid with no fluid in
+reach costs a few table look-ups, and solids never meet solids. Solids whose body does
+not move keep their order, so their block is sorted once.
 
 The grid always has three axes (x, y, z); a 2D scene has a single cell along y, so one
 loop nest serves both dimensions. Cells are `cutoff / SPLIT` wide (SPLIT = 2): the
@@ -10,20 +17,27 @@ stencil is (2 SPLIT + 1) cells per axis, which visits about 30 % fewer candidate
 cells of width `cutoff`. Cells are numbered with z fastest, so along z a stencil row is
 one contiguous block of particles (a "run"), split in two only across a periodic seam.
 
-Stencil tables (built once per run):
+`Stencil` (a namedtuple the compiled passes take whole):
+  lo, cs: (3,) lower grid corner and cell size in x, y, z (y: 0 and 1 in 2D);
+  ncell3: cells along x, y, z;
   nbr[ax, i, o], shift[ax, i, o]: neighbour cell coordinate (-1 none) of coordinate i at
       offset o - SPLIT along axis ax = 0 (x) or 1 (y), and its periodic image shift;
   zrun[i, r, 0:2], zshift[i, r], nzrun[i]: the runs (first, last z coordinate) around z
       coordinate i and their shift.
 """
+from collections import namedtuple
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 from numba import njit, prange
 
 from .geometry import SceneError
 
 SPLIT = 2
+MAX_RUNS = (2 * SPLIT + 1) ** 2 * 2   # x columns * y columns * (z runs <= 2)
+
+Stencil = namedtuple("Stencil", "lo cs ncell3 nbr shift zrun zshift nzrun")
 
 
 @dataclass
@@ -33,21 +47,11 @@ class Grid:
     cell_size: np.ndarray   # (dim,)
     ncell: np.ndarray       # (dim,) int64
     periodic: np.ndarray    # (dim,) bool
-    ncell3: np.ndarray      # (3,) cells along x, y, z (1 along y in 2D)
-    nbr: np.ndarray         # (2, maxn, 2 SPLIT + 1) int64
-    shift: np.ndarray       # (2, maxn, 2 SPLIT + 1) float64
-    zrun: np.ndarray        # (nz, 2, 2) int64
-    zshift: np.ndarray      # (nz, 2) float64
-    nzrun: np.ndarray       # (nz,) int64
+    stencil: Stencil
 
     @property
     def ncells(self):
         return int(np.prod(self.ncell))
-
-    @property
-    def tables(self):
-        """The arrays a pair loop needs, in the order the passes take them."""
-        return (self.ncell3, self.nbr, self.shift, self.zrun, self.zshift, self.nzrun)
 
 
 def make_grid(lo, hi, cutoff, periodic):
@@ -71,11 +75,15 @@ def make_grid(lo, hi, cutoff, periodic):
         ncell3 = np.array([ncell[0], 1, ncell[1]], dtype=np.int64)
         per3 = np.array([periodic[0], False, periodic[1]])
         ext3 = np.array([extent[0], 0.0, extent[1]])
+        lo3 = np.array([lo[0], 0.0, lo[1]])
+        cs3 = np.array([cell_size[0], 1.0, cell_size[1]])
     else:
         ncell3, per3, ext3 = ncell.copy(), periodic.copy(), extent.copy()
+        lo3, cs3 = lo.copy(), cell_size.copy()
     nbr, shift = _axis_tables(ncell3, per3, ext3, 1 if dim == 2 else SPLIT)
     zrun, zshift, nzrun = _z_runs(int(ncell3[2]), bool(per3[2]), float(ext3[2]))
-    return Grid(lo, hi, cell_size, ncell, periodic, ncell3, nbr, shift, zrun, zshift, nzrun)
+    return Grid(lo, hi, cell_size, ncell, periodic,
+                Stencil(lo3, cs3, ncell3, nbr, shift, zrun, zshift, nzrun))
 
 
 def _axis_tables(ncell3, per3, ext3, ysplit):
@@ -128,17 +136,66 @@ def _z_runs(nz, periodic, extent):
     return zrun, zshift, nzrun
 
 
+# -- the shared stencil walk -------------------------------------------------------------
+
 @njit(cache=True, inline="always")
-def cell_coords(x, y, z, lo_x, lo_y, lo_z, cs_x, cs_y, cs_z, ncell3):
+def cell_coords(x, y, z, st):
     """(cx, cy, cz) of a point, clamped into the grid (y ignored when ncell3[1] == 1)."""
-    cx = int((x - lo_x) / cs_x)
-    cz = int((z - lo_z) / cs_z)
-    cy = int((y - lo_y) / cs_y) if ncell3[1] > 1 else 0
-    cx = min(max(cx, 0), ncell3[0] - 1)
-    cy = min(max(cy, 0), ncell3[1] - 1)
-    cz = min(max(cz, 0), ncell3[2] - 1)
+    cx = int((x - st.lo[0]) / st.cs[0])
+    cz = int((z - st.lo[2]) / st.cs[2])
+    cy = int((y - st.lo[1]) / st.cs[1]) if st.ncell3[1] > 1 else 0
+    cx = min(max(cx, 0), st.ncell3[0] - 1)
+    cy = min(max(cy, 0), st.ncell3[1] - 1)
+    cz = min(max(cz, 0), st.ncell3[2] - 1)
     return cx, cy, cz
 
+
+@njit(cache=True, inline="always")
+def stencil_runs(x, y, z, st, cell_lo, cell_hi, run_shift):
+    """The stencil around point (x, y, z) as runs of consecutive cells: particles of run r
+    are cell_start[cell_lo[r]] .. cell_start[cell_hi[r]] - 1 of either cell table, and
+    their image nearest the point is at pos + run_shift[r] (x, y, z). Returns the count.
+    The buffers hold MAX_RUNS entries; every pair loop, the mDBC pass, the probes and the
+    activity test walk the stencil through this one function."""
+    cx, cy, cz = cell_coords(x, y, z, st)
+    width = st.nbr.shape[2]
+    nr = 0
+    for ox in range(width):
+        nx = st.nbr[0, cx, ox]
+        if nx < 0:
+            continue
+        sx = st.shift[0, cx, ox]
+        for oy in range(width):
+            ny = st.nbr[1, cy, oy]
+            if ny < 0:
+                continue
+            sy = st.shift[1, cy, oy]
+            base = (nx * st.ncell3[1] + ny) * st.ncell3[2]
+            for r in range(st.nzrun[cz]):
+                cell_lo[nr] = base + st.zrun[cz, r, 0]
+                cell_hi[nr] = base + st.zrun[cz, r, 1] + 1
+                run_shift[nr, 0] = sx
+                run_shift[nr, 1] = sy
+                run_shift[nr, 2] = st.zshift[cz, r]
+                nr += 1
+    return nr
+
+
+@njit(cache=True, inline="always")
+def run_buffers():
+    return (np.empty(MAX_RUNS, np.int64), np.empty(MAX_RUNS, np.int64),
+            np.empty((MAX_RUNS, 3)))
+
+
+@njit(cache=True, inline="always")
+def point_xyz(p, dim):
+    """(x, y, z) of a row of a (N, dim) array (2D rows are x, z)."""
+    if dim == 3:
+        return p[0], p[1], p[2]
+    return p[0], 0.0, p[1]
+
+
+# -- sorting -------------------------------------------------------------------------------
 
 @njit(cache=True, inline="always")
 def point_cell(p, lo, cell_size, ncell):
@@ -156,22 +213,26 @@ def point_cell(p, lo, cell_size, ncell):
 
 
 @njit(cache=True, parallel=True)
-def bin_particles(pos, lo, cell_size, ncell, cell_of):
-    for i in prange(pos.shape[0]):
+def bin_particles(pos, first, last, lo, cell_size, ncell, cell_of):
+    for i in prange(first, last):
         cell_of[i] = point_cell(pos[i], lo, cell_size, ncell)
 
 
 @njit(cache=True)
-def counting_sort(cell_of, ncells, order, cell_start):
-    """Stable counting sort: order[new] = old index; cell_start has ncells + 1 entries."""
+def counting_sort(cell_of, first, last, order, cell_start, fill):
+    """Stable counting sort of particles [first, last) by cell: order[first + k] = old
+    index of the k-th particle in cell order; cell_start (ncells + 1, absolute indices)
+    brackets each cell's particles. `fill` is (ncells,) work space."""
+    ncells = fill.size
     cell_start[:] = 0
-    n = cell_of.size
-    for i in range(n):
+    for i in range(first, last):
         cell_start[cell_of[i] + 1] += 1
+    cell_start[0] = first
     for c in range(ncells):
         cell_start[c + 1] += cell_start[c]
-    fill = cell_start[:-1].copy()
-    for i in range(n):
+    for c in range(ncells):
+        fill[c] = cell_start[c]
+    for i in range(first, last):
         c = cell_of[i]
         order[fill[c]] = i
         fill[c] += 1
@@ -208,15 +269,78 @@ def reorder(arrays, order, buffers):
     return out, spare
 
 
+# -- which solids see fluid, and how to split a pass between threads ------------------------
+
+def uniform_bounds(n, nchunks):
+    return np.linspace(0, n, nchunks + 1).round().astype(np.int64)
+
+
+def weighted_bounds(cumulative_work, nchunks):
+    """Chunk boundaries over items whose running work total is `cumulative_work`, so that
+    each chunk (one per thread) gets the same share of the measured work."""
+    n = cumulative_work.size
+    if n == 0 or cumulative_work[-1] <= 0:
+        return uniform_bounds(n, nchunks)
+    targets = cumulative_work[-1] * np.arange(1, nchunks) / nchunks
+    inner = np.searchsorted(cumulative_work, targets, side="left") + 1
+    return np.concatenate(([0], np.minimum(inner, n), [n])).astype(np.int64)
+
+
+@njit(cache=True, parallel=True)
+def mark_solids_near_fluid(pos, n_fluid, st, fluid_start, reach, bounds, near):
+    """near[s] = 1 where solid particle n_fluid + s has a fluid particle (any periodic
+    image) closer than `reach`; early exit at the first one found."""
+    dim = pos.shape[1]
+    iz = dim - 1
+    reach2 = reach * reach
+    for c in prange(bounds.size - 1):
+        cell_lo, cell_hi, run_shift = run_buffers()
+        for s in range(bounds[c], bounds[c + 1]):
+            b = n_fluid + s
+            x, y, z = point_xyz(pos[b], dim)
+            nr = stencil_runs(x, y, z, st, cell_lo, cell_hi, run_shift)
+            found = 0
+            for r in range(nr):
+                for j in range(fluid_start[cell_lo[r]], fluid_start[cell_hi[r]]):
+                    dx = x - pos[j, 0] - run_shift[r, 0]
+                    dz = z - pos[j, iz] - run_shift[r, 2]
+                    dy = (y - pos[j, 1] - run_shift[r, 1]) if dim == 3 else 0.0
+                    if dx * dx + dy * dy + dz * dz < reach2:
+                        found = 1
+                        break
+                if found:
+                    break
+            near[s] = found
+
+
 @njit(cache=True)
-def pairs_within(pos, points, cutoff, lo, cell_size, cell_start,
-                 ncell3, nbr, shift, zrun, zshift, nzrun):
-    """All (point i, particle j) closer than cutoff, periodic images included, and the
-    image displacement points[i] - (pos[j] + shift). For tests and probes, not the hot
-    path; the pair passes walk the same stencil inline."""
+def compact_active(near, n_fluid, kind, mdbc_kind, active, active_mdbc):
+    """Indices of the solids flagged in `near` (all, and those of kind `mdbc_kind`);
+    returns their counts."""
+    na = 0
+    nm = 0
+    for s in range(near.size):
+        if near[s]:
+            b = n_fluid + s
+            active[na] = b
+            na += 1
+            if kind[b] == mdbc_kind:
+                active_mdbc[nm] = b
+                nm += 1
+    return na, nm
+
+
+# -- queries for probes and tests ---------------------------------------------------------
+
+@njit(cache=True)
+def pairs_within(pos, points, cutoff, st, cell_start):
+    """All (point i, particle j) of one cell table closer than cutoff, periodic images
+    included, and the image displacement points[i] - (pos[j] + shift). For tests and
+    brute-force checks, not the hot path."""
     dim = pos.shape[1]
     iz = dim - 1
     cut2 = cutoff * cutoff
+    cell_lo, cell_hi, run_shift = run_buffers()
     count = 0
     out = np.empty((0, 2), dtype=np.int64)
     disp = np.empty((0, dim))
@@ -226,35 +350,24 @@ def pairs_within(pos, points, cutoff, lo, cell_size, cell_start,
             disp = np.empty((count, dim))
             count = 0
         for i in range(points.shape[0]):
-            px = points[i, 0]
-            pz = points[i, iz]
-            py = points[i, 1] if dim == 3 else 0.0
-            cx, cy, cz = cell_coords(px, py, pz, lo[0], lo[1] if dim == 3 else 0.0, lo[iz],
-                                     cell_size[0], cell_size[1] if dim == 3 else 1.0,
-                                     cell_size[iz], ncell3)
-            for ox in range(nbr.shape[2]):
-                nx = nbr[0, cx, ox]
-                if nx < 0:
-                    continue
-                for oy in range(nbr.shape[2]):
-                    ny = nbr[1, cy, oy]
-                    if ny < 0:
-                        continue
-                    base = (nx * ncell3[1] + ny) * ncell3[2]
-                    for r in range(nzrun[cz]):
-                        b0 = cell_start[base + zrun[cz, r, 0]]
-                        b1 = cell_start[base + zrun[cz, r, 1] + 1]
-                        for j in range(b0, b1):
-                            dx = px - pos[j, 0] - shift[0, cx, ox]
-                            dz = pz - pos[j, iz] - zshift[cz, r]
-                            dy = (py - pos[j, 1] - shift[1, cy, oy]) if dim == 3 else 0.0
-                            if dx * dx + dy * dy + dz * dz < cut2:
-                                if sweep == 1:
-                                    out[count, 0] = i
-                                    out[count, 1] = j
-                                    disp[count, 0] = dx
-                                    disp[count, iz] = dz
-                                    if dim == 3:
-                                        disp[count, 1] = dy
-                                count += 1
+            x, y, z = point_xyz(points[i], dim)
+            nr = stencil_runs(x, y, z, st, cell_lo, cell_hi, run_shift)
+            for r in range(nr):
+                for j in range(cell_start[cell_lo[r]], cell_start[cell_hi[r]]):
+                    dx = x - pos[j, 0] - run_shift[r, 0]
+                    dz = z - pos[j, iz] - run_shift[r, 2]
+                    dy = (y - pos[j, 1] - run_shift[r, 1]) if dim == 3 else 0.0
+                    if dx * dx + dy * dy + dz * dz < cut2:
+                        if sweep == 1:
+                            out[count, 0] = i
+                            out[count, 1] = j
+                            disp[count, 0] = dx
+                            disp[count, iz] = dz
+                            if dim == 3:
+                                disp[count, 1] = dy
+                        count += 1
     return out, disp
+
+
+def threads():
+    return numba.get_num_threads()

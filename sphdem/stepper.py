@@ -1,30 +1,46 @@
-"""The time stepper: one symplectic position-Verlet step (METHOD.md section 3) as a short,
-fixed list of passes, the variable time step with its three criteria (section 4) and the
+"""The time stepper: one step of the chosen integration scheme as a short, fixed list of
+passes, the variable time step with its three criteria (METHOD.md section 4) and the
 diagnosis of a run that goes unstable.
 
-Per step:
-  sort by cell -> [walls -> mDBC -> EOS -> interact] at n -> dt -> predictor
-  -> [walls -> mDBC -> EOS -> interact] at n+1/2 -> corrector -> shifting -> wrap -> check
-The neighbour cells are built once per step at r^n and reused at r^{n+1/2}; the cell
-size carries a margin (`CELL_MARGIN`) that covers the half-step displacement, which is
-checked (a Mach number above ~0.25 is itself a failure of weak compressibility).
+Schemes (by name, `StepParams.integrator`):
+  symplectic (default; METHOD.md section 3, the paper's scheme), two force evaluations:
+    sort -> rates(n) -> dt -> predictor -> rates(n+1/2) -> corrector -> shifting -> check
+  verlet (Verlet 1967 with an Euler step every `verlet_euler_every` steps; Monaghan 1992,
+    DualSPHysics's default), one force evaluation:
+    sort -> rates(n) -> dt -> update -> shifting -> check
+where rates = [prescribed wall velocity -> mDBC -> EOS -> pair pass]. The neighbour cells
+are built once per step at r^n and reused at r^{n+1/2}; the cell size carries a margin
+(`CELL_MARGIN`) that covers the half-step displacement, which is checked. Rates computed
+by `Simulation.run` before the first step (for frame 0) are reused, not recomputed.
+
+What a scene does not hold costs nothing: solids out of the fluid's reach are skipped by
+every pass (neighbours.py), static walls are sorted once and never integrated, the mDBC
+pass runs only with mDBC walls, and the pair pass is compiled for the scene's variant.
 """
 import math
 import time
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from . import integrate as ig
 from .fluid.eos import pressure_pass
-from .fluid.interaction import interact
-from .kinds import FLUID, WALL_MDBC
-from .neighbours import bin_particles, counting_sort, make_grid, reorder
+from .fluid.interaction import Variant, make_pair_params, pair_pass
+from .kinds import FLUID, WALL_DBC, WALL_MDBC
+from .neighbours import (bin_particles, compact_active, counting_sort, make_grid,
+                         mark_solids_near_fluid, reorder, uniform_bounds, weighted_bounds)
 from .state import PERSISTENT
-from .walls.mdbc import make_scratch, mdbc_pass
+from .walls.mdbc import mdbc_pass
 
-CELL_MARGIN = 0.05  # cell size = 2h (1 + margin)
-MACH_MAX = 0.25     # a fluid particle faster than this x c0 stops the run (c0 >= 10 U)
+CELL_MARGIN = 0.05   # cell size = 2h (1 + margin)
+MACH_WARN = 0.25     # fluid faster than this x c0 is reported (weak compressibility strained)
+# A run stops on Mach only when the excess is not a splash: more than MACH_STOP_FRACTION
+# of the fluid above MACH_WARN c0 (density errors ~ M^2/2 > 3 % in a sizeable part of the
+# flow) for MACH_STOP_STEPS consecutive steps (longer than a jet's impact transient).
+MACH_STOP_FRACTION = 0.05
+MACH_STOP_STEPS = 200
+INTEGRATORS = ("symplectic", "verlet")
 
 
 class SimulationUnstable(RuntimeError):
@@ -64,50 +80,132 @@ class StepParams:
     density_band: float = 0.3
     dt_collapse: float = 1e-3
     wall_velocity: tuple = ()   # one callable t -> (dim,) velocity (or None) per wall
+    integrator: str = "symplectic"
+    verlet_euler_every: int = 40   # DualSPHysics's VerletSteps default
+
+    @property
+    def variant(self):
+        diffusion = "none" if self.delta_phi <= 0 else (
+            "fourtakas" if self.hydrostatic_ddt else "molteni")
+        return Variant(self.dim, self.nu > 0, self.art_alpha > 0, diffusion, bool(self.shifting))
+
+
+def fluid_first(kind):
+    """Stable permutation that puts fluid particles first (the layout every pass assumes)."""
+    return np.argsort(kind != FLUID, kind="stable")
 
 
 class Stepper:
     def __init__(self, params: StepParams, state):
-        self.p = params
+        if params.integrator not in INTEGRATORS:
+            raise ValueError(f"integrator={params.integrator!r} is not known; choose one of "
+                             f"{list(INTEGRATORS)}")
+        self.p = p = params
         self.state = state
-        p = params
         self.grid = make_grid(p.domain_lo, p.domain_hi, 2.0 * p.h * (1.0 + CELL_MARGIN),
                               p.periodic)
-        n, dim = state.n, state.dim
         a = state.arrays
-        self._spare = {k: np.empty_like(a[k]) for k in PERSISTENT}
+        if p.integrator == "verlet":
+            a.setdefault("vel_prev", a["vel"].copy())
+            a.setdefault("rho_prev", a["rho"].copy())
+        self.persistent = tuple(k for k in PERSISTENT + ("vel_prev", "rho_prev") if k in a)
+        kind = a["kind"]
+        self.n_fluid = nf = int(np.count_nonzero(kind == FLUID))
+        if np.any(kind[:nf] != FLUID):
+            order = fluid_first(kind)
+            state.arrays = {k: np.ascontiguousarray(v[order]) for k, v in a.items()}
+            a = state.arrays
+        n, dim = state.n, state.dim
+        self._spare = {k: np.empty_like(a[k]) for k in self.persistent}
+        ncells = self.grid.ncells
         self.cell_of = np.zeros(n, dtype=np.int64)
-        self.cell_start = np.zeros(self.grid.ncells + 1, dtype=np.int64)
-        self.order = np.zeros(n, dtype=np.int64)
+        self.fluid_start = np.zeros(ncells + 1, dtype=np.int64)
+        self.solid_start = np.full(ncells + 1, nf, dtype=np.int64)
+        self._fill = np.zeros(ncells, dtype=np.int64)
+        self.order = np.arange(n, dtype=np.int64)
         self.press = np.zeros(n)
         self.acc = np.zeros((n, dim))
         self.drho = np.zeros(n)
         self.gradc = np.zeros((n, dim))
         self.divr = np.zeros(n)
-        self.dtf = np.zeros(n)
         self.pos_n = np.zeros((n, dim))
         self.vel_n = np.zeros((n, dim))
         self.rho_n = np.zeros(n)
         self.bad = np.zeros(n, dtype=np.int8)
+        n_solid = n - nf
+        self.near = np.zeros(n_solid, dtype=np.uint8)
+        self.active = np.zeros(n_solid, dtype=np.int64)
+        self.active_mdbc = np.zeros(n_solid, dtype=np.int64)
+        self.n_active = 0
+        self.n_active_mdbc = 0
+        self.work = np.ones(n, dtype=np.int64)
+        self._cum_work = np.zeros(n, dtype=np.int64)
         self.n_walls = max(len(p.wall_velocity), 1)
-        self.has_mdbc = bool(np.any(a["kind"] == WALL_MDBC))
-        self.has_walls = bool(np.any(a["kind"] != FLUID))
-        self.scratch = make_scratch(dim)
+        self.has_mdbc = bool(np.any(kind == WALL_MDBC))
+        self.has_dbc = bool(np.any(kind == WALL_DBC))
+        self.solids_move = any(f is not None for f in p.wall_velocity) and n_solid > 0
+        self._solids_sorted = False
+        self.rates_fresh = False
+        self._pair = pair_pass(p.variant)
+        self._mdbc = mdbc_pass(dim) if self.has_mdbc else None
+        self._pair_params = make_pair_params(
+            p.h, p.rho0, p.c0, p.tait_b, p.gamma, p.nu, p.eta2_visc, p.art_alpha, p.delta_phi,
+            p.gravity, p.body_force, p.gravity if p.ddt_gravity is None else p.ddt_gravity)
         self.dt_initial = None
         self.last_dt = None
         self.limiter = None
         self.dt_criteria = {}
+        self.force_evaluations = 0
+        self.mach = {"max_mach": 0.0, "steps_over": 0, "first_time": None,
+                     "max_particles_over": 0, "consecutive": 0}
         self.timings = {"neighbours": 0.0, "interaction": 0.0, "integration": 0.0}
+
+    def state_replaced(self):
+        """Call after the state's arrays were replaced (restart): re-sort everything."""
+        self._solids_sorted = False
+        self.rates_fresh = False
+
+    # -- chunks -------------------------------------------------------------------
+    def _chunks(self, n):
+        return uniform_bounds(n, numba.get_num_threads())
+
+    def _item_chunks(self):
+        """Pair-pass chunks weighted by the work each item did in the last pass."""
+        n_items = self.n_fluid + self.n_active
+        cum = self._cum_work[:n_items]
+        np.cumsum(self.work[:n_items], out=cum)
+        return weighted_bounds(cum, numba.get_num_threads())
 
     # -- passes ---------------------------------------------------------------
     def sort(self):
+        """Order fluid (and moving solids) by cell, then find the solids in the fluid's
+        reach: within 2h (1 + 2 CELL_MARGIN) at r^n, i.e. within 2h of some fluid
+        particle at any time of the step (each moves < CELL_MARGIN h per half step)."""
         a = self.state.arrays
         g = self.grid
-        bin_particles(a["pos"], g.lo, g.cell_size, g.ncell, self.cell_of)
-        counting_sort(self.cell_of, g.ncells, self.order, self.cell_start)
-        self.state.arrays, self._spare = reorder({k: a[k] for k in PERSISTENT}, self.order,
-                                                 self._spare)
-        bin_particles(self.state.arrays["pos"], g.lo, g.cell_size, g.ncell, self.cell_of)
+        nf, n = self.n_fluid, self.state.n
+        bin_particles(a["pos"], 0, nf, g.lo, g.cell_size, g.ncell, self.cell_of)
+        counting_sort(self.cell_of, 0, nf, self.order, self.fluid_start, self._fill)
+        resort_solids = n > nf and (self.solids_move or not self._solids_sorted)
+        if resort_solids:
+            bin_particles(a["pos"], nf, n, g.lo, g.cell_size, g.ncell, self.cell_of)
+            counting_sort(self.cell_of, nf, n, self.order, self.solid_start, self._fill)
+            self._solids_sorted = True
+        elif n > nf:
+            self.order[nf:] = np.arange(nf, n)
+        self.state.arrays, self._spare = reorder({k: a[k] for k in self.persistent},
+                                                 self.order, self._spare)
+        a = self.state.arrays
+        if n > nf:
+            reach = 2.0 * self.p.h * (1.0 + 2.0 * CELL_MARGIN)
+            mark_solids_near_fluid(a["pos"], nf, g.stencil, self.fluid_start, reach,
+                                   self._chunks(n - nf), self.near)
+            self.n_active, self.n_active_mdbc = compact_active(
+                self.near, nf, a["kind"], WALL_MDBC, self.active, self.active_mdbc)
+            # solids out of reach get no force and no density rate this step
+            self.acc[nf:] = 0.0
+            self.drho[nf:] = 0.0
+        self.rates_fresh = False
 
     def wall_velocities(self, t):
         dim = self.p.dim
@@ -117,31 +215,39 @@ class Stepper:
                 table[i] = f(t)
         return table
 
+    def _set_solid_velocity(self, t):
+        a = self.state.arrays
+        ig.set_solid_velocity(self.n_fluid, self.state.n, a["wall_id"], self.wall_velocities(t),
+                              a["vel"], a["vel_visc"])
+
     def rates(self, t):
         """Everything the right-hand side needs at time t, then the pair pass."""
         a = self.state.arrays
         p = self.p
         g = self.grid
-        if self.has_walls:
-            ig.set_wall_velocity(a["kind"], a["wall_id"], self.wall_velocities(t), a["vel"],
-                                 a["vel_visc"])
-        if self.has_mdbc:
-            mdbc_pass(a["pos"], a["vel"], a["vel_visc"], a["rho"], a["mass"], a["kind"],
-                      a["normal"], a["noslip"], g.lo, g.hi, g.cell_size, g.periodic,
-                      self.cell_start, *g.tables, p.h, p.rho0, self.scratch)
-        pressure_pass(a["rho"], p.rho0, p.tait_b, p.gamma, self.press)
-        interact(a["pos"], a["vel"], a["vel_visc"], a["rho"], self.press, a["mass"], a["kind"],
-                 g.lo, g.cell_size, self.cell_start, *g.tables,
-                 p.h, p.rho0, p.c0, p.tait_b, p.gamma, p.nu, p.eta2_visc, p.art_alpha, p.delta_phi,
-                 p.hydrostatic_ddt, p.gravity, p.body_force,
-                 p.gravity if p.ddt_gravity is None else p.ddt_gravity,
-                 self.acc, self.drho, self.gradc, self.divr, self.dtf)
+        nf = self.n_fluid
+        if self.solids_move:
+            self._set_solid_velocity(t)
+        if self.n_active_mdbc:
+            self._mdbc(a["pos"], a["vel"], a["vel_visc"], a["rho"], a["mass"], a["normal"],
+                       a["noslip"], self.active_mdbc, self._chunks(self.n_active_mdbc),
+                       self.fluid_start, g.stencil, g.lo, g.hi, g.periodic, p.h, p.rho0)
+        pressure_pass(a["rho"], p.rho0, p.tait_b, p.gamma, nf, self.active, self.n_active,
+                      self.press)
+        bounds = self._item_chunks()
+        self.chunk_max = np.zeros((bounds.size - 1, 2))
+        self._pair(a["pos"], a["vel"], a["vel_visc"], a["rho"], self.press, a["mass"],
+                   a["kind"], nf, self.active, bounds, self.fluid_start, self.solid_start,
+                   g.stencil, self._pair_params, self.acc, self.drho, self.gradc, self.divr,
+                   self.work, self.chunk_max)
+        self.force_evaluations += 1
+        self.rates_fresh = True
 
     def time_step(self):
         """dt = C_CFL min(dt1, dt2, dt3) (supplement S.3-S.4); records the limiter."""
         p = self.p
-        amax = ig.fluid_max_accel(self.state.arrays["kind"], self.acc)
-        vmax = float(self.dtf.max()) if self.dtf.size else 0.0
+        amax = math.sqrt(float(self.chunk_max[:, 0].max()))
+        vmax = float(self.chunk_max[:, 1].max())
         crit = {
             "force": math.sqrt(p.h / amax) if amax > 0 else math.inf,
             "acoustic": p.h / (p.c0 + vmax),
@@ -160,69 +266,150 @@ class Stepper:
 
     # -- one step ---------------------------------------------------------------
     def step(self):
-        st = self.state
-        p = self.p
-        t = st.time
         t0 = time.perf_counter()
-        self.sort()
-        t1 = time.perf_counter()
-        self.rates(t)
+        t = self.state.time
+        if not self.rates_fresh:
+            self.sort()
+            t1 = time.perf_counter()
+            self.rates(t)
+        else:
+            t1 = t0
         t2 = time.perf_counter()
+        self.timings["neighbours"] += t1 - t0
+        self.timings["interaction"] += t2 - t1
         dt = self.time_step()
         if self.dt_initial is None:
             self.dt_initial = dt
-        elif dt < p.dt_collapse * self.dt_initial:
+        elif dt < self.p.dt_collapse * self.dt_initial:
             self._fail(f"time step collapsed to {dt:.3e} s (started at {self.dt_initial:.3e} s), "
                        f"limited by the {self.limiter} criterion", "dt_collapse", None)
+        if self.p.integrator == "verlet":
+            self._verlet(t, dt)
+        else:
+            self._symplectic(t, dt)
+        self.rates_fresh = False
+        self.timings["integration"] += time.perf_counter() - t2
+        return dt
+
+    def _symplectic(self, t, dt):
+        st = self.state
         a = st.arrays
-        ig.predictor(a["kind"], a["pos"], a["vel"], a["rho"], self.acc, self.drho, dt,
-                     self.pos_n, self.vel_n, self.rho_n)
-        half_disp = 0.5 * dt * ig.max_speed(self.vel_n)
-        if half_disp > CELL_MARGIN * p.h:
-            self._fail(f"a particle moves {half_disp / p.h:.3f} h in half a step: the flow "
-                       f"is too fast for c0 = {p.c0:.4g} m/s (Mach > {CELL_MARGIN / (0.5 * p.cfl):.2f}); "
-                       f"raise c0", "mach", None)
-        t3 = time.perf_counter()
+        p = self.p
+        nf, n = self.n_fluid, st.n
+        fb = self._chunks(nf)
+        vmax2 = np.zeros(fb.size - 1)
+        ig.predictor(a["pos"], a["vel"], a["rho"], self.acc, self.drho, dt, self.pos_n,
+                     self.vel_n, self.rho_n, fb, vmax2)
+        if self.has_dbc:
+            ig.dbc_density_predictor(a["kind"], a["rho"], self.drho, dt, self.rho_n,
+                                     self.active, self.n_active)
+        vmax = math.sqrt(float(vmax2.max()))
+        if self.solids_move:
+            ig.solid_predictor(nf, n, a["pos"], a["vel"], dt, self.pos_n, self.vel_n)
+            vmax = max(vmax, float(np.linalg.norm(self.wall_velocities(t), axis=1).max()))
+        self._check_half_step(0.5 * dt * vmax)
+        t_rates = time.perf_counter()
         self.rates(t + 0.5 * dt)
-        t4 = time.perf_counter()
-        if self.has_walls:
-            ig.set_wall_velocity(a["kind"], a["wall_id"], self.wall_velocities(t + dt),
-                                 a["vel"], a["vel_visc"])
-        ig.corrector(a["kind"], a["pos"], a["vel"], a["rho"], self.acc, self.drho, dt, p.rho0,
-                     self.pos_n, self.vel_n, self.rho_n)
+        self.timings["interaction"] += time.perf_counter() - t_rates
+        self.timings["integration"] -= time.perf_counter() - t_rates
+        if self.solids_move:
+            self._set_solid_velocity(t + dt)
+            ig.solid_corrector(nf, n, a["pos"], a["vel"], dt, self.pos_n, self.vel_n)
+        ig.corrector(a["pos"], a["vel"], a["rho"], self.acc, self.drho, dt, self.pos_n,
+                     self.vel_n, self.rho_n, fb)
+        if self.has_dbc:
+            ig.dbc_density_corrector(a["kind"], a["rho"], self.drho, dt, p.rho0, self.rho_n,
+                                     self.active, self.n_active)
+        self._finish(t, dt, fb)
+
+    def _verlet(self, t, dt):
+        st = self.state
+        a = st.arrays
+        p = self.p
+        nf, n = self.n_fluid, st.n
+        fb = self._chunks(nf)
+        euler = st.step % max(int(p.verlet_euler_every), 1) == 0
+        vmax2 = np.zeros(fb.size - 1)
+        ig.verlet_update(a["pos"], a["vel"], a["rho"], self.acc, self.drho, dt, euler,
+                         a["vel_prev"], a["rho_prev"], fb, vmax2)
+        if self.has_dbc:
+            ig.dbc_density_verlet(a["kind"], a["rho"], self.drho, dt, euler, p.rho0,
+                                  a["rho_prev"], self.active, self.n_active)
+        if self.solids_move:
+            # r^{n+1} = r^n + dt v^n; the velocity at n+1 is set by the next rates
+            ig.solid_predictor(nf, n, a["pos"], a["vel"], 2.0 * dt, self.pos_n, self.vel_n)
+        self._finish(t, dt, fb)
+
+    def _finish(self, t, dt, fb):
+        st = self.state
+        a = st.arrays
+        p = self.p
         if p.shifting:
-            ig.apply_shifting(a["kind"], a["pos"], self.gradc, self.divr,
-                              0.5 * p.shift_a * p.h * p.h, self._surface_div(), 0.1 * p.dp)
-        ig.wrap_periodic(a["pos"], self.grid.lo, self.grid.hi, self.grid.periodic)
+            ig.apply_shifting(a["pos"], self.gradc, self.divr, 0.5 * p.shift_a * p.h * p.h,
+                              self._surface_div(), 0.1 * p.dp, fb)
+        if self.grid.periodic.any():
+            last = st.n if self.solids_move else self.n_fluid
+            ig.wrap_periodic(a["pos"], 0, last, self.grid.lo, self.grid.hi, self.grid.periodic)
         st.time = t + dt
         st.step += 1
         self.last_dt = dt
-        self.check()
-        t5 = time.perf_counter()
-        self.timings["neighbours"] += t1 - t0
-        self.timings["interaction"] += (t2 - t1) + (t4 - t3)
-        self.timings["integration"] += (t3 - t2) + (t5 - t4)
-        return dt
+        self.check(fb)
+
+    def _check_half_step(self, half_disp):
+        p = self.p
+        if half_disp > CELL_MARGIN * p.h:
+            self._fail(f"a particle moves {half_disp / p.h:.3f} h in half a step: the flow "
+                       f"is too fast for c0 = {p.c0:.4g} m/s (Mach > "
+                       f"{CELL_MARGIN / (0.5 * p.cfl):.2f}); raise c0", "mach", None)
 
     def _surface_div(self):
         return 1.5 if self.p.dim == 2 else 2.75
 
     # -- diagnosis --------------------------------------------------------------
-    def check(self):
+    def check(self, fb=None):
         a = self.state.arrays
         p = self.p
-        nbad = ig.health_check(a["kind"], a["pos"], a["vel"], a["rho"], p.domain_lo,
-                               p.domain_hi, p.periodic, p.rho0 * (1 - p.density_band),
-                               p.rho0 * (1 + p.density_band), MACH_MAX * p.c0, self.bad)
-        if nbad:
-            codes = {1: "nonfinite", 2: "density_band", 3: "left_domain", 4: "mach"}
-            worst = int(self.bad[self.bad > 0].min())
+        fb = self._chunks(self.n_fluid) if fb is None else fb
+        counts = np.zeros((fb.size - 1, 2), dtype=np.int64)
+        ig.health_check(a["pos"], a["vel"], a["rho"], p.domain_lo, p.domain_hi, p.periodic,
+                        p.rho0 * (1 - p.density_band), p.rho0 * (1 + p.density_band),
+                        MACH_WARN * p.c0, fb, self.bad, counts)
+        broken, fast = int(counts[:, 0].sum()), int(counts[:, 1].sum())
+        if broken:
+            codes = {1: "nonfinite", 2: "density_band", 3: "left_domain"}
+            flagged = self.bad[:self.n_fluid]
+            worst = int(flagged[(flagged > 0) & (flagged < 4)].min())
             what = {1: "non-finite position, velocity or density",
                     2: f"density outside rho0 x (1 +/- {p.density_band})",
-                    3: "fluid left the domain",
-                    4: f"speed above {MACH_MAX} c0 = {MACH_MAX * p.c0:.4g} m/s (weak "
-                       f"compressibility broken: an instability, or c0 too low)"}[worst]
-            self._fail(f"{nbad} fluid particle(s) with {what}", codes[worst], self.bad == worst)
+                    3: "fluid left the domain"}[worst]
+            nbad = int(np.count_nonzero(flagged == worst))
+            self._fail(f"{nbad} fluid particle(s) with {what}", codes[worst], self._mask(worst))
+        self._track_mach(fast)
+
+    def _mask(self, code):
+        mask = np.zeros(self.state.n, dtype=bool)
+        mask[:self.n_fluid] = self.bad[:self.n_fluid] == code
+        return mask
+
+    def _track_mach(self, fast):
+        m = self.mach
+        if not fast:
+            m["consecutive"] = 0
+            return
+        st = self.state
+        m["steps_over"] += 1
+        m["consecutive"] += 1
+        if m["first_time"] is None:
+            m["first_time"] = st.time
+        m["max_particles_over"] = max(m["max_particles_over"], fast)
+        mach = ig.fluid_max_speed(st.arrays["vel"], self.n_fluid) / self.p.c0
+        m["max_mach"] = max(m["max_mach"], mach)
+        if fast > MACH_STOP_FRACTION * self.n_fluid and m["consecutive"] >= MACH_STOP_STEPS:
+            self._fail(f"{fast} fluid particles ({fast / self.n_fluid:.1%} of the fluid) have "
+                       f"been faster than {MACH_WARN} c0 = {MACH_WARN * self.p.c0:.4g} m/s for "
+                       f"{m['consecutive']} steps (max Mach {mach:.2f}): weak compressibility "
+                       f"is broken in the bulk of the flow; raise c0", "mach", self._mask(4))
+
 
     def _fail(self, what, code, mask):
         st = self.state

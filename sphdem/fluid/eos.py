@@ -19,9 +19,11 @@ def tait_density(p, rho0, b, gamma):
 
 
 @njit(cache=True, parallel=True)
-def pressure_pass(rho, rho0, b, gamma, press):
-    for i in prange(rho.size):
-        press[i] = tait_pressure(rho[i], rho0, b, gamma)
+def pressure_pass(rho, rho0, b, gamma, n_fluid, active, n_active, press):
+    """Pressure of the fluid [0, n_fluid) and of the solids active[:n_active]."""
+    for i in prange(n_fluid + n_active):
+        a = np.int64(i) if i < n_fluid else active[i - n_fluid]   # one integer type
+        press[a] = tait_pressure(rho[a], rho0, b, gamma)
 
 
 def density_from_pressure(p, rho0, b, gamma):

@@ -1,191 +1,235 @@
-"""The fused pair pass: one loop over every particle and its neighbours that computes, in
-a single sweep of memory,
+"""The fused pair pass: one loop over every fluid particle and every solid particle with
+fluid in reach, and their neighbours, that computes in a single sweep of memory
 
-* continuity with density diffusion (METHOD.md section 2, 5),
+* continuity with density diffusion (METHOD.md sections 2, 5),
 * momentum: symmetric pressure gradient (Monaghan 1992), laminar viscosity of
   Lo & Shao (2002) / Morris et al. (1997), optional Monaghan (1992) artificial viscosity,
 * the concentration gradient and position divergence used by Lind et al. (2012) shifting
   and its free-surface detection,
-* the per-particle factor max_b |h v_ab.r_ab / (r^2 + eta^2)| of the acoustic time step.
+* per thread, the largest fluid acceleration and the largest max_b |h v_ab.r_ab /
+  (r^2 + eta^2)| (the force and acoustic time-step criteria), so no serial reduction
+  follows the pass.
 
-Fluid particles see fluid and wall neighbours; wall particles see fluid neighbours only
-(walls never interact with walls). For a wall particle `acc` holds the acceleration the
-fluid gives it (pressure + viscosity, no gravity), so m * acc summed over a wall is the
-force the fluid exerts on that wall; every pair term is antisymmetric, so that force is
-exactly opposite to what the wall exerts on the fluid.
+Fluid particles see fluid and solid neighbours; solid particles see fluid neighbours only
+(solids never interact with solids). For a solid particle `acc` holds the acceleration
+the fluid gives it (pressure + viscosity, no gravity), so m * acc summed over a body is
+the force the fluid exerts on it; every pair term is antisymmetric, so that force is
+exactly opposite to what the body exerts on the fluid.
 
 The laminar term takes its own regulariser eta2_visc (in units of h^2): with the usual
 eta^2 = 0.01 h^2 it underestimates the Laplacian of a parabolic profile by 2.0 % at any
-resolution (measured, tests/test_viscous_operator.py), which alone caps Poiseuille
-accuracy at 2 %; particles never come closer than ~dp/2, so 1e-4 h^2 guards r -> 0.
+resolution, which alone caps Poiseuille accuracy at 2 %; particles never come closer than
+~dp/2, so 1e-4 h^2 guards r -> 0.
 
-The viscous term sees a wall particle's `vel_visc` (the mDBC no-slip or free-slip
+The viscous term sees a solid particle's `vel_visc` (the mDBC no-slip or free-slip
 velocity, or the wall velocity for DBC); continuity and the time-step factor see its
 actual velocity `vel` (English et al. 2022).
 
-2D runs in the x-z plane: arrays are (N, 2) with column 0 = x, column 1 = z. The loop body
-works on three scalar components (y = 0 in 2D) so one source serves both dimensions.
+`pair_pass(variant)` compiles one kernel per scene variant: the dimension and the model
+switches are closure constants, so a 2D laminar scene runs a 2D laminar loop with no
+branch for the others (numba caches each variant on disk, keyed by those constants).
+2D runs in the x-z plane: arrays are (N, 2) with column 0 = x, column 1 = z.
 """
 import math
+from collections import namedtuple
+from functools import lru_cache
 
+import numpy as np
 from numba import njit, prange
 
 from ..kernels import wendland_alpha
-from ..kinds import FLUID, WALL_DBC
-from ..neighbours import cell_coords
+from ..kinds import WALL_DBC
+from ..neighbours import point_xyz, run_buffers, stencil_runs
 from .diffusion import diffusion_pair, hydrostatic_density_difference
-
 
 # fast-math without the no-NaN/no-inf assumptions, so a blow-up still shows as NaN
 FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
 
+# What a scene selects at compile time. diffusion: "none", "molteni" or "fourtakas".
+Variant = namedtuple("Variant", "dim laminar artificial diffusion shifting")
 
-@njit(cache=True, parallel=True, fastmath=FASTMATH)
-def interact(pos, vel, vel_visc, rho, press, mass, kind,
-             lo, cell_size, cell_start, ncell3, nbr, shift, zrun, zshift, nzrun,
-             h, rho0, c0, tait_b, gamma, nu, eta2_visc, art_alpha, delta_phi, hydrostatic_ddt,
-             gravity, body_force, ddt_gravity,
-             acc, drho, gradc, divr, dt_visc_factor):
-    n = pos.shape[0]
-    dim = pos.shape[1]
-    iz = dim - 1
+# The scalars of the pass, one record: gravity g = gravity + body force; hg = the
+# gravity of the hydrostatic part of the Fourtakas term.
+PairParams = namedtuple("PairParams", "h rho0 c0 tait_b gamma nu eta2_visc art_alpha "
+                        "delta_phi gx gy gz hgx hgy hgz")
+
+
+@njit(cache=True, inline="always")
+def momentum_pair(laminar, artificial, mb, pa, pb, rhoa, rhob, fab, r2, wdotr, inv_r2e,
+                  nu, eta2_v, art_c):
+    """(pressure + artificial viscosity factor, laminar factor) of a pair: the
+    acceleration of a is pf r_ab + vf w_ab.
+    Pressure: -m_b (P_a + P_b)/(rho_a rho_b) F_ab (Monaghan 1992, symmetric form).
+    Laminar: m_b 4 nu r^2 F_ab / ((r^2 + eta_v^2)(rho_a + rho_b)) (Lo & Shao 2002).
+    Artificial: -m_b Pi_ab F_ab, Pi_ab = -alpha c0 h w.r/(r^2 + eta^2) 2/(rho_a + rho_b)
+    for approaching pairs (Monaghan 1992); art_c = alpha c0 h."""
+    pf = -mb * (pa + pb) / (rhoa * rhob) * fab
+    vf = 0.0
+    if laminar:
+        vf = mb * 4.0 * nu * r2 * fab / ((r2 + eta2_v) * (rhoa + rhob))
+    if artificial and wdotr < 0.0:
+        pf += mb * art_c * wdotr * inv_r2e * 2.0 / (rhoa + rhob) * fab
+    return pf, vf
+
+
+@lru_cache(maxsize=None)
+def pair_pass(variant):
+    """The compiled pair pass of one Variant (see the module docstring)."""
+    dim = int(variant.dim)
+    laminar = bool(variant.laminar)
+    artificial = bool(variant.artificial)
+    ddt = variant.diffusion != "none"
+    hydrostatic = variant.diffusion == "fourtakas"
+    shifting = bool(variant.shifting)
     three_d = dim == 3
-    alpha = wendland_alpha(h, dim)
-    inv_h = 1.0 / h
-    f_coef = -5.0 * alpha / (h * h)
-    eta2 = 0.01 * h * h
-    eta2_v = eta2_visc * h * h
-    cut2 = 4.0 * h * h
-    ddt_scale = delta_phi * h * c0
-    gx = gravity[0] + body_force[0]
-    gz = gravity[iz] + body_force[iz]
-    gy = gravity[1] + body_force[1] if three_d else 0.0
-    hgx = ddt_gravity[0]
-    hgz = ddt_gravity[iz]
-    hgy = ddt_gravity[1] if three_d else 0.0
-    for a in prange(n):
-        ka = kind[a]
-        a_fluid = ka == FLUID
-        xa = pos[a, 0]
-        za = pos[a, iz]
-        ya = pos[a, 1] if three_d else 0.0
-        uxa = vel[a, 0]
-        uza = vel[a, iz]
-        uya = vel[a, 1] if three_d else 0.0
-        if a_fluid:
-            wxa, wya, wza = uxa, uya, uza
-        else:
-            wxa = vel_visc[a, 0]
-            wza = vel_visc[a, iz]
-            wya = vel_visc[a, 1] if three_d else 0.0
-        rhoa = rho[a]
-        inv_rhoa = 1.0 / rhoa
-        pa = press[a]
-        ax = 0.0
-        ay = 0.0
-        az = 0.0
-        cont = 0.0
-        diff = 0.0
-        gcx = 0.0
-        gcy = 0.0
-        gcz = 0.0
-        div = 0.0
-        dtf = 0.0
-        cx, cy, cz = cell_coords(xa, ya, za, lo[0], lo[1] if three_d else 0.0, lo[iz],
-                                 cell_size[0], cell_size[1] if three_d else 1.0,
-                                 cell_size[iz], ncell3)
-        for ox in range(nbr.shape[2]):
-            nx = nbr[0, cx, ox]
-            if nx < 0:
-                continue
-            sx = shift[0, cx, ox]
-            for oy in range(nbr.shape[2]):
-                ny = nbr[1, cy, oy]
-                if ny < 0:
-                    continue
-                sy = shift[1, cy, oy]
-                base = (nx * ncell3[1] + ny) * ncell3[2]
-                for run in range(nzrun[cz]):
-                    sz = zshift[cz, run]
-                    for b in range(cell_start[base + zrun[cz, run, 0]],
-                                   cell_start[base + zrun[cz, run, 1] + 1]):
-                        rx = xa - pos[b, 0] - sx
-                        rz = za - pos[b, iz] - sz
-                        ry = (ya - pos[b, 1] - sy) if three_d else 0.0
-                        r2 = rx * rx + ry * ry + rz * rz
-                        if r2 >= cut2 or b == a:
-                            continue
-                        b_fluid = kind[b] == FLUID
-                        if not (a_fluid or b_fluid):
-                            continue
-                        # Wendland C2 gradient factor F (kernels.wendland_f), inlined
-                        t = 1.0 - 0.5 * math.sqrt(r2) * inv_h
-                        fab = f_coef * t * t * t
-                        rhob = rho[b]
-                        mb = mass[b]
-                        inv_rhob = 1.0 / rhob
-                        volb = mb * inv_rhob
-                        inv_r2e = 1.0 / (r2 + eta2)
-                        vx = uxa - vel[b, 0]
-                        vz = uza - vel[b, iz]
-                        vy = (uya - vel[b, 1]) if three_d else 0.0
-                        vdotr = vx * rx + vy * ry + vz * rz
-                        cont += volb * vdotr * fab
-                        # pressure gradient, symmetric form
-                        pf = -mb * (pa + press[b]) * inv_rhoa * inv_rhob * fab
-                        # laminar viscosity on the viscous velocity of walls
-                        if b_fluid:
-                            wx = wxa - vel[b, 0]
-                            wz = wza - vel[b, iz]
-                            wy = (wya - vel[b, 1]) if three_d else 0.0
-                        else:
-                            wx = wxa - vel_visc[b, 0]
-                            wz = wza - vel_visc[b, iz]
-                            wy = (wya - vel_visc[b, 1]) if three_d else 0.0
-                        vf = mb * 4.0 * nu * r2 * fab / ((r2 + eta2_v) * (rhoa + rhob))
-                        if art_alpha > 0.0:
-                            wdotr = wx * rx + wy * ry + wz * rz
-                            if wdotr < 0.0:
-                                pi_ab = -art_alpha * c0 * h * wdotr * inv_r2e * 2.0 / (rhoa + rhob)
-                                pf -= mb * pi_ab * fab
-                        ax += pf * rx + vf * wx
-                        ay += pf * ry + vf * wy
-                        az += pf * rz + vf * wz
-                        if a_fluid:
-                            gcx += volb * fab * rx
-                            gcy += volb * fab * ry
-                            gcz += volb * fab * rz
-                            div -= volb * fab * r2
-                            tv = abs(h * vdotr * inv_r2e)
-                            if tv > dtf:
-                                dtf = tv
-                            if b_fluid and ddt_scale > 0.0:
-                                rho_h = 0.0
-                                if hydrostatic_ddt:
-                                    ph = rho0 * (hgx * rx + hgy * ry + hgz * rz)
-                                    rho_h = hydrostatic_density_difference(ph, rho0, tait_b, gamma)
-                                diff += diffusion_pair(rhoa, rhob, rho_h, fab, r2, eta2, volb)
-        if a_fluid:
-            acc[a, 0] = ax + gx
-            acc[a, iz] = az + gz
-            if three_d:
-                acc[a, 1] = ay + gy
-            drho[a] = rhoa * cont + ddt_scale * diff
-            gradc[a, 0] = gcx
-            gradc[a, iz] = gcz
-            if three_d:
-                gradc[a, 1] = gcy
-            divr[a] = div
-            dt_visc_factor[a] = dtf
-        else:
-            acc[a, 0] = ax
-            acc[a, iz] = az
-            if three_d:
-                acc[a, 1] = ay
-            drho[a] = rhoa * cont if ka == WALL_DBC else 0.0
-            gradc[a, 0] = 0.0
-            gradc[a, iz] = 0.0
-            if three_d:
-                gradc[a, 1] = 0.0
-            divr[a] = 0.0
-            dt_visc_factor[a] = 0.0
+    iz = dim - 1
+
+    @njit(cache=True, parallel=True, fastmath=FASTMATH)
+    def pair_kernel(pos, vel, vel_visc, rho, press, mass, kind, n_fluid, active, bounds,
+                    fluid_start, solid_start, st, prm, acc, drho, gradc, divr, work,
+                    chunk_max):
+        """Items [0, n_fluid) are the fluid particles, items n_fluid + k the solid
+        active[k]; chunk c (one per thread) takes items bounds[c] .. bounds[c+1] - 1.
+        Writes acc, drho (and gradc, divr with shifting) of every item, work[item] = the
+        candidates it visited, chunk_max[c] = (max fluid |a|^2, max time-step factor)."""
+        h = prm.h
+        alpha = wendland_alpha(h, dim)
+        inv_h = 1.0 / h
+        f_coef = -5.0 * alpha / (h * h)
+        eta2 = 0.01 * h * h
+        eta2_v = prm.eta2_visc * h * h
+        cut2 = 4.0 * h * h
+        ddt_scale = prm.delta_phi * h * prm.c0
+        art_c = prm.art_alpha * prm.c0 * h
+        nu = prm.nu
+        for c in prange(bounds.size - 1):
+            cell_lo, cell_hi, run_shift = run_buffers()
+            amax2 = 0.0
+            tmax = 0.0
+            for item in range(bounds[c], bounds[c + 1]):
+                is_fluid = item < n_fluid
+                a = item if is_fluid else active[item - n_fluid]
+                xa, ya, za = point_xyz(pos[a], dim)
+                uxa, uya, uza = point_xyz(vel[a], dim)
+                if is_fluid:
+                    wxa, wya, wza = uxa, uya, uza
+                else:
+                    wxa, wya, wza = point_xyz(vel_visc[a], dim)
+                rhoa = rho[a]
+                pa = press[a]
+                ax = 0.0
+                ay = 0.0
+                az = 0.0
+                cont = 0.0
+                diff = 0.0
+                gcx = 0.0
+                gcy = 0.0
+                gcz = 0.0
+                div = 0.0
+                tv_max = 0.0
+                visited = 0
+                nr = stencil_runs(xa, ya, za, st, cell_lo, cell_hi, run_shift)
+                for r in range(nr):
+                    sx = run_shift[r, 0]
+                    sy = run_shift[r, 1]
+                    sz = run_shift[r, 2]
+                    # side 0: fluid neighbours; side 1: solid neighbours (fluid a only)
+                    for side in range(2 if is_fluid else 1):
+                        table = fluid_start if side == 0 else solid_start
+                        b_fluid = side == 0
+                        b0 = table[cell_lo[r]]
+                        b1 = table[cell_hi[r]]
+                        visited += b1 - b0
+                        for b in range(b0, b1):
+                            rx = xa - pos[b, 0] - sx
+                            rz = za - pos[b, iz] - sz
+                            ry = (ya - pos[b, 1] - sy) if three_d else 0.0
+                            r2 = rx * rx + ry * ry + rz * rz
+                            if r2 >= cut2 or b == a:
+                                continue
+                            # Wendland C2 gradient factor F (kernels.wendland_f), inlined
+                            t = 1.0 - 0.5 * math.sqrt(r2) * inv_h
+                            fab = f_coef * t * t * t
+                            rhob = rho[b]
+                            mb = mass[b]
+                            volb = mb / rhob
+                            inv_r2e = 1.0 / (r2 + eta2)
+                            vx = uxa - vel[b, 0]
+                            vz = uza - vel[b, iz]
+                            vy = (uya - vel[b, 1]) if three_d else 0.0
+                            vdotr = vx * rx + vy * ry + vz * rz
+                            cont += volb * vdotr * fab
+                            # viscous velocity difference: solids enter by vel_visc
+                            if b_fluid:
+                                wx = wxa - vel[b, 0]
+                                wz = wza - vel[b, iz]
+                                wy = (wya - vel[b, 1]) if three_d else 0.0
+                            else:
+                                wx = wxa - vel_visc[b, 0]
+                                wz = wza - vel_visc[b, iz]
+                                wy = (wya - vel_visc[b, 1]) if three_d else 0.0
+                            pf, vf = momentum_pair(laminar, artificial, mb, pa, press[b],
+                                                   rhoa, rhob, fab, r2,
+                                                   wx * rx + wy * ry + wz * rz, inv_r2e,
+                                                   nu, eta2_v, art_c)
+                            ax += pf * rx + vf * wx
+                            ay += pf * ry + vf * wy
+                            az += pf * rz + vf * wz
+                            if is_fluid:
+                                if shifting:
+                                    gcx += volb * fab * rx
+                                    gcy += volb * fab * ry
+                                    gcz += volb * fab * rz
+                                    div -= volb * fab * r2
+                                tv = abs(h * vdotr * inv_r2e)
+                                if tv > tv_max:
+                                    tv_max = tv
+                                if ddt and b_fluid:
+                                    rho_h = 0.0
+                                    if hydrostatic:
+                                        ph = prm.rho0 * (prm.hgx * rx + prm.hgy * ry +
+                                                         prm.hgz * rz)
+                                        rho_h = hydrostatic_density_difference(
+                                            ph, prm.rho0, prm.tait_b, prm.gamma)
+                                    diff += diffusion_pair(rhoa, rhob, rho_h, fab, r2, eta2,
+                                                           volb)
+                work[item] = visited
+                if is_fluid:
+                    ax += prm.gx
+                    ay += prm.gy
+                    az += prm.gz
+                    drho[a] = rhoa * cont + ddt_scale * diff
+                    if shifting:
+                        gradc[a, 0] = gcx
+                        gradc[a, iz] = gcz
+                        if three_d:
+                            gradc[a, 1] = gcy
+                        divr[a] = div
+                    a2 = ax * ax + ay * ay + az * az
+                    if not (a2 <= amax2):   # catches NaN
+                        amax2 = a2 if math.isfinite(a2) else math.inf
+                    if not (tv_max <= tmax):
+                        tmax = tv_max if math.isfinite(tv_max) else math.inf
+                else:
+                    drho[a] = rhoa * cont if kind[a] == WALL_DBC else 0.0
+                acc[a, 0] = ax
+                acc[a, iz] = az
+                if three_d:
+                    acc[a, 1] = ay
+            chunk_max[c, 0] = amax2
+            chunk_max[c, 1] = tmax
+
+    return pair_kernel
+
+
+def make_pair_params(h, rho0, c0, tait_b, gamma, nu, eta2_visc, art_alpha, delta_phi,
+                     gravity, body_force, ddt_gravity):
+    """PairParams from the stepper's parameters (vectors are (dim,) columns)."""
+    def xyz(v):
+        v = np.asarray(v, float)
+        return (v[0], v[1], v[2]) if v.size == 3 else (v[0], 0.0, v[1])
+    g = xyz(np.asarray(gravity, float) + np.asarray(body_force, float))
+    hg = xyz(ddt_gravity)
+    return PairParams(float(h), float(rho0), float(c0), float(tait_b), float(gamma),
+                      float(nu), float(eta2_visc), float(art_alpha), float(delta_phi),
+                      *map(float, g), *map(float, hg))

@@ -9,42 +9,68 @@
 * wall forces: the force of the fluid on each wall (always recorded).
 """
 import csv
+import math
 import os
 
 import numpy as np
+from numba import njit
 
 from ..fluid.eos import tait_pressure
 from ..kernels import wendland_alpha, wendland_w
 from ..kinds import FLUID
-from ..neighbours import pairs_within
+from ..neighbours import point_xyz, run_buffers, stencil_runs
 from . import atomic_path
+
+
+@njit(cache=True)
+def shepard_at(points, pos, vel, rho, mass, st, fluid_start, h, rho0, tait_b, gamma,
+               out_vel, out_press):
+    """Shepard interpolation at each point over its fluid neighbours (NaN where none)."""
+    dim = pos.shape[1]
+    iz = dim - 1
+    alpha = wendland_alpha(h, dim)
+    cut2 = 4.0 * h * h
+    cell_lo, cell_hi, run_shift = run_buffers()
+    for i in range(points.shape[0]):
+        x, y, z = point_xyz(points[i], dim)
+        nr = stencil_runs(x, y, z, st, cell_lo, cell_hi, run_shift)
+        den = 0.0
+        pr = 0.0
+        for k in range(dim):
+            out_vel[i, k] = 0.0
+        for r in range(nr):
+            for j in range(fluid_start[cell_lo[r]], fluid_start[cell_hi[r]]):
+                dx = x - pos[j, 0] - run_shift[r, 0]
+                dz = z - pos[j, iz] - run_shift[r, 2]
+                dy = (y - pos[j, 1] - run_shift[r, 1]) if dim == 3 else 0.0
+                r2 = dx * dx + dy * dy + dz * dz
+                if r2 >= cut2:
+                    continue
+                vw = mass[j] / rho[j] * wendland_w(math.sqrt(r2), h, alpha)
+                den += vw
+                pr += vw * tait_pressure(rho[j], rho0, tait_b, gamma)
+                for k in range(dim):
+                    out_vel[i, k] += vw * vel[j, k]
+        if den > 0.0:
+            for k in range(dim):
+                out_vel[i, k] /= den
+            out_press[i] = pr / den
+        else:
+            for k in range(dim):
+                out_vel[i, k] = math.nan
+            out_press[i] = math.nan
 
 
 def interpolate(stepper, points):
     """Shepard interpolation of velocity (M, dim) and pressure (M,) at points (M, dim)."""
-    st = stepper.state
-    a = st.arrays
-    g = stepper.grid
+    a = stepper.state.arrays
     p = stepper.p
     points = np.ascontiguousarray(points, dtype=np.float64)
-    pairs, disp = pairs_within(a["pos"], points, 2.0 * p.h, g.lo, g.cell_size,
-                               stepper.cell_start, *g.tables)
-    j = pairs[:, 1]
-    fluid = a["kind"][j] == FLUID
-    pairs, disp, j = pairs[fluid], disp[fluid], j[fluid]
-    r = np.sqrt((disp ** 2).sum(axis=1))
-    alpha = wendland_alpha(p.h, p.dim)
-    w = np.array([wendland_w(x, p.h, alpha) for x in r]) if r.size else np.zeros(0)
-    vw = a["mass"][j] / a["rho"][j] * w
-    m = points.shape[0]
-    den = np.bincount(pairs[:, 0], weights=vw, minlength=m)
-    press = np.array([tait_pressure(x, p.rho0, p.tait_b, p.gamma) for x in a["rho"][j]]) \
-        if j.size else np.zeros(0)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        vel = np.stack([np.bincount(pairs[:, 0], weights=vw * a["vel"][j, k], minlength=m)
-                        for k in range(p.dim)], axis=1) / den[:, None]
-        pr = np.bincount(pairs[:, 0], weights=vw * press, minlength=m) / den
-    return vel, pr
+    vel = np.empty((points.shape[0], p.dim))
+    press = np.empty(points.shape[0])
+    shepard_at(points, a["pos"], a["vel"], a["rho"], a["mass"], stepper.grid.stencil,
+               stepper.fluid_start, p.h, p.rho0, p.tait_b, p.gamma, vel, press)
+    return vel, press
 
 
 class ProbeSet:

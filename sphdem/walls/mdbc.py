@@ -21,13 +21,13 @@ as the fallback where the system is ill-conditioned.
 """
 import math
 
-import numba
+from functools import lru_cache
+
 import numpy as np
 from numba import njit, prange
 
 from ..kernels import wendland_alpha, wendland_f, wendland_w
-from ..kinds import FLUID, WALL_MDBC
-from ..neighbours import cell_coords
+from ..neighbours import run_buffers, stencil_runs
 
 DET_MIN = 1e-3
 
@@ -66,225 +66,226 @@ def _solve_in_place(m, n, nrhs):
     return det
 
 
-@njit(cache=True, parallel=True)
-def mdbc_pass(pos, vel, vel_visc, rho, mass, kind, normal, noslip,
-              grid_lo, grid_hi, cell_size, periodic, cell_start,
-              ncell3, nbr, shift, zrun, zshift, nzrun, h, rho0, scratch):
-    """Update rho and vel_visc of every mDBC wall particle from its ghost node.
-    `scratch` is (n_threads, dim+1, 2 dim+2) work space, one slab per thread."""
-    n = pos.shape[0]
-    dim = pos.shape[1]
+@lru_cache(maxsize=None)
+def mdbc_pass(dim):
+    """The compiled mDBC pass for a dimension (a closure constant, see interaction.py)."""
+    dim = int(dim)
     nsys = dim + 1
-    alpha = wendland_alpha(h, dim)
-    cut2 = 4.0 * h * h
-    for b in prange(n):
-        if kind[b] != WALL_MDBC:
-            continue
-        m = scratch[numba.get_thread_id()]
-        # ghost position, wrapped into periodic axes
-        gp0 = pos[b, 0] + normal[b, 0]
-        gp1 = pos[b, 1] + normal[b, 1]
-        gp2 = pos[b, 2] + normal[b, 2] if dim == 3 else 0.0
-        if periodic[0]:
-            gp0 = _wrap(gp0, grid_lo[0], grid_hi[0])
-        if periodic[1]:
-            gp1 = _wrap(gp1, grid_lo[1], grid_hi[1])
-        if dim == 3 and periodic[2]:
-            gp2 = _wrap(gp2, grid_lo[2], grid_hi[2])
-        # (x, y, z) of the ghost: columns are (x, z) in 2D, (x, y, z) in 3D
-        gz = gp1 if dim == 2 else gp2
-        gy = gp1 if dim == 3 else 0.0
-        cx, cy, cz = cell_coords(gp0, gy, gz, grid_lo[0], grid_lo[1] if dim == 3 else 0.0,
-                                 grid_lo[dim - 1], cell_size[0],
-                                 cell_size[1] if dim == 3 else 1.0, cell_size[dim - 1], ncell3)
-        # moments of the corrected system, accumulated in registers (A is symmetric in
-        # structure: row 0 = [W, W d], rows 1.. = [gradW, gradW d^T])
-        s_w = 0.0
-        s_w0 = 0.0
-        s_w1 = 0.0
-        s_w2 = 0.0
-        s_g0 = 0.0
-        s_g1 = 0.0
-        s_g2 = 0.0
-        s_00 = 0.0
-        s_01 = 0.0
-        s_02 = 0.0
-        s_10 = 0.0
-        s_11 = 0.0
-        s_12 = 0.0
-        s_20 = 0.0
-        s_21 = 0.0
-        s_22 = 0.0
-        r_w = 0.0
-        r_g0 = 0.0
-        r_g1 = 0.0
-        r_g2 = 0.0
-        sv0 = 0.0
-        sv1 = 0.0
-        sv2 = 0.0
-        # gradient rows of the velocity right-hand sides: t{component}{row}
-        t00 = 0.0
-        t01 = 0.0
-        t02 = 0.0
-        t10 = 0.0
-        t11 = 0.0
-        t12 = 0.0
-        t20 = 0.0
-        t21 = 0.0
-        t22 = 0.0
-        for ox in range(nbr.shape[2]):
-            nx = nbr[0, cx, ox]
-            if nx < 0:
+
+    @njit(cache=True, parallel=True)
+    def mdbc_kernel(pos, vel, vel_visc, rho, mass, normal, noslip, items, bounds,
+                    fluid_start, st, grid_lo, grid_hi, periodic, h, rho0):
+        """Update rho and vel_visc of the mDBC wall particles items[0 : bounds[-1]] from
+        their ghost nodes; chunk c (one per thread) takes bounds[c] .. bounds[c+1] - 1."""
+        alpha = wendland_alpha(h, dim)
+        cut2 = 4.0 * h * h
+        for c in prange(bounds.size - 1):
+            cell_lo, cell_hi, run_shift = run_buffers()
+            m = np.empty((nsys, 2 * dim + 2))
+            for k in range(bounds[c], bounds[c + 1]):
+                b = items[k]
+                _mdbc_one(b, dim, nsys, pos, vel, vel_visc, rho, mass, normal, noslip,
+                          fluid_start, st, grid_lo, grid_hi, periodic, h, rho0, alpha, cut2,
+                          cell_lo, cell_hi, run_shift, m)
+
+    return mdbc_kernel
+
+
+@njit(cache=True, inline="always")
+def _mdbc_one(b, dim, nsys, pos, vel, vel_visc, rho, mass, normal, noslip, fluid_start, st,
+              grid_lo, grid_hi, periodic, h, rho0, alpha, cut2, cell_lo, cell_hi,
+              run_shift, m):
+    """mDBC density and viscous velocity of wall particle b (inlined in the pass)."""
+    # ghost position, wrapped into periodic axes
+    gp0 = pos[b, 0] + normal[b, 0]
+    gp1 = pos[b, 1] + normal[b, 1]
+    gp2 = pos[b, 2] + normal[b, 2] if dim == 3 else 0.0
+    if periodic[0]:
+        gp0 = _wrap(gp0, grid_lo[0], grid_hi[0])
+    if periodic[1]:
+        gp1 = _wrap(gp1, grid_lo[1], grid_hi[1])
+    if dim == 3 and periodic[2]:
+        gp2 = _wrap(gp2, grid_lo[2], grid_hi[2])
+    # (x, y, z) of the ghost: columns are (x, z) in 2D, (x, y, z) in 3D
+    gz = gp1 if dim == 2 else gp2
+    gy = gp1 if dim == 3 else 0.0
+    nr = stencil_runs(gp0, gy, gz, st, cell_lo, cell_hi, run_shift)
+    # moments of the corrected system, accumulated in registers (A is symmetric in
+    # structure: row 0 = [W, W d], rows 1.. = [gradW, gradW d^T])
+    s_w = 0.0
+    s_w0 = 0.0
+    s_w1 = 0.0
+    s_w2 = 0.0
+    s_g0 = 0.0
+    s_g1 = 0.0
+    s_g2 = 0.0
+    s_00 = 0.0
+    s_01 = 0.0
+    s_02 = 0.0
+    s_10 = 0.0
+    s_11 = 0.0
+    s_12 = 0.0
+    s_20 = 0.0
+    s_21 = 0.0
+    s_22 = 0.0
+    r_w = 0.0
+    r_g0 = 0.0
+    r_g1 = 0.0
+    r_g2 = 0.0
+    sv0 = 0.0
+    sv1 = 0.0
+    sv2 = 0.0
+    # gradient rows of the velocity right-hand sides: t{component}{row}
+    t00 = 0.0
+    t01 = 0.0
+    t02 = 0.0
+    t10 = 0.0
+    t11 = 0.0
+    t12 = 0.0
+    t20 = 0.0
+    t21 = 0.0
+    t22 = 0.0
+    for q in range(nr):
+        # image shift of neighbours per column
+        s0 = run_shift[q, 0]
+        s1 = run_shift[q, 2] if dim == 2 else run_shift[q, 1]
+        s2 = run_shift[q, 2]
+        for j in range(fluid_start[cell_lo[q]], fluid_start[cell_hi[q]]):
+            # d = r_j - r_g
+            d0 = pos[j, 0] + s0 - gp0
+            d1 = pos[j, 1] + s1 - gp1
+            d2 = (pos[j, 2] + s2 - gp2) if dim == 3 else 0.0
+            r2 = d0 * d0 + d1 * d1 + d2 * d2
+            if r2 >= cut2:
                 continue
-            for oy in range(nbr.shape[2]):
-                ny = nbr[1, cy, oy]
-                if ny < 0:
-                    continue
-                base = (nx * ncell3[1] + ny) * ncell3[2]
-                # image shift of neighbours per column
-                s0 = shift[0, cx, ox]
-                for run in range(nzrun[cz]):
-                    s1 = zshift[cz, run] if dim == 2 else shift[1, cy, oy]
-                    s2 = zshift[cz, run]
-                    for j in range(cell_start[base + zrun[cz, run, 0]],
-                                   cell_start[base + zrun[cz, run, 1] + 1]):
-                        if kind[j] != FLUID:
-                            continue
-                        # d = r_j - r_g
-                        d0 = pos[j, 0] + s0 - gp0
-                        d1 = pos[j, 1] + s1 - gp1
-                        d2 = (pos[j, 2] + s2 - gp2) if dim == 3 else 0.0
-                        r2 = d0 * d0 + d1 * d1 + d2 * d2
-                        if r2 >= cut2:
-                            continue
-                        r = math.sqrt(r2)
-                        w = wendland_w(r, h, alpha)
-                        f = wendland_f(r, h, alpha)
-                        mj = mass[j]
-                        vj = mj / rho[j]
-                        # grad_g W_gj = F (r_g - r_j) = -F d
-                        g0 = -f * d0 * vj
-                        g1 = -f * d1 * vj
-                        g2 = -f * d2 * vj
-                        vw = vj * w
-                        s_w += vw
-                        s_w0 += vw * d0
-                        s_w1 += vw * d1
-                        s_w2 += vw * d2
-                        s_g0 += g0
-                        s_g1 += g1
-                        s_g2 += g2
-                        s_00 += g0 * d0
-                        s_01 += g0 * d1
-                        s_02 += g0 * d2
-                        s_10 += g1 * d0
-                        s_11 += g1 * d1
-                        s_12 += g1 * d2
-                        s_20 += g2 * d0
-                        s_21 += g2 * d1
-                        s_22 += g2 * d2
-                        r_w += mj * w
-                        r_g0 += g0 * rho[j]
-                        r_g1 += g1 * rho[j]
-                        r_g2 += g2 * rho[j]
-                        u0 = vel[j, 0]
-                        u1 = vel[j, 1]
-                        sv0 += vw * u0
-                        sv1 += vw * u1
-                        t00 += g0 * u0
-                        t01 += g1 * u0
-                        t10 += g0 * u1
-                        t11 += g1 * u1
-                        if dim == 3:
-                            u2 = vel[j, 2]
-                            sv2 += vw * u2
-                            t02 += g2 * u0
-                            t12 += g2 * u1
-                            t20 += g0 * u2
-                            t21 += g1 * u2
-                            t22 += g2 * u2
-        sum_vw = s_w
-        m[0, 0] = s_w
-        m[0, 1] = s_w0
-        m[0, 2] = s_w1
-        m[1, 0] = s_g0
-        m[1, 1] = s_00
-        m[1, 2] = s_01
-        m[2, 0] = s_g1
-        m[2, 1] = s_10
-        m[2, 2] = s_11
-        m[0, nsys] = r_w
-        m[1, nsys] = r_g0
-        m[2, nsys] = r_g1
-        m[0, nsys + 1] = sv0
-        m[1, nsys + 1] = t00
-        m[2, nsys + 1] = t01
-        m[0, nsys + 2] = sv1
-        m[1, nsys + 2] = t10
-        m[2, nsys + 2] = t11
+            dist = math.sqrt(r2)
+            w = wendland_w(dist, h, alpha)
+            f = wendland_f(dist, h, alpha)
+            mj = mass[j]
+            vj = mj / rho[j]
+            # grad_g W_gj = F (r_g - r_j) = -F d
+            g0 = -f * d0 * vj
+            g1 = -f * d1 * vj
+            g2 = -f * d2 * vj
+            vw = vj * w
+            s_w += vw
+            s_w0 += vw * d0
+            s_w1 += vw * d1
+            s_w2 += vw * d2
+            s_g0 += g0
+            s_g1 += g1
+            s_g2 += g2
+            s_00 += g0 * d0
+            s_01 += g0 * d1
+            s_02 += g0 * d2
+            s_10 += g1 * d0
+            s_11 += g1 * d1
+            s_12 += g1 * d2
+            s_20 += g2 * d0
+            s_21 += g2 * d1
+            s_22 += g2 * d2
+            r_w += mj * w
+            r_g0 += g0 * rho[j]
+            r_g1 += g1 * rho[j]
+            r_g2 += g2 * rho[j]
+            u0 = vel[j, 0]
+            u1 = vel[j, 1]
+            sv0 += vw * u0
+            sv1 += vw * u1
+            t00 += g0 * u0
+            t01 += g1 * u0
+            t10 += g0 * u1
+            t11 += g1 * u1
+            if dim == 3:
+                u2 = vel[j, 2]
+                sv2 += vw * u2
+                t02 += g2 * u0
+                t12 += g2 * u1
+                t20 += g0 * u2
+                t21 += g1 * u2
+                t22 += g2 * u2
+    sum_vw = s_w
+    m[0, 0] = s_w
+    m[0, 1] = s_w0
+    m[0, 2] = s_w1
+    m[1, 0] = s_g0
+    m[1, 1] = s_00
+    m[1, 2] = s_01
+    m[2, 0] = s_g1
+    m[2, 1] = s_10
+    m[2, 2] = s_11
+    m[0, nsys] = r_w
+    m[1, nsys] = r_g0
+    m[2, nsys] = r_g1
+    m[0, nsys + 1] = sv0
+    m[1, nsys + 1] = t00
+    m[2, nsys + 1] = t01
+    m[0, nsys + 2] = sv1
+    m[1, nsys + 2] = t10
+    m[2, nsys + 2] = t11
+    if dim == 3:
+        m[3, nsys + 1] = t02
+        m[3, nsys + 2] = t12
+        m[0, nsys + 3] = sv2
+        m[1, nsys + 3] = t20
+        m[2, nsys + 3] = t21
+        m[3, nsys + 3] = t22
+        m[0, 3] = s_w2
+        m[1, 3] = s_02
+        m[2, 3] = s_12
+        m[3, 0] = s_g2
+        m[3, 1] = s_20
+        m[3, 2] = s_21
+        m[3, 3] = s_22
+        m[3, nsys] = r_g2
+    if sum_vw <= 0.0:
+        rho_b = rho0
+        vg0 = 0.0
+        vg1 = 0.0
+        vg2 = 0.0
+    else:
+        vg0 = sv0 / sum_vw
+        vg1 = sv1 / sum_vw
+        vg2 = sv2 / sum_vw
+        shepard = m[0, nsys] / sum_vw
+        rho_b = shepard
+        if abs(_solve_in_place(m, nsys, dim + 1)) >= DET_MIN:
+            # rho_b = rho_g + grad rho_g . (r_b - r_g), r_b - r_g = -normal
+            rho_b = m[0, nsys] - m[1, nsys] * normal[b, 0] - m[2, nsys] * normal[b, 1]
+            if dim == 3:
+                rho_b -= m[3, nsys] * normal[b, 2]
+            # first-order corrected ghost velocity (exact for linear fields, where
+            # Shepard is biased when the ghost's support crosses the wall)
+            vg0 = m[0, nsys + 1]
+            vg1 = m[0, nsys + 2]
+            if dim == 3:
+                vg2 = m[0, nsys + 3]
+    if rho_b < rho0:
+        rho_b = rho0
+    rho[b] = rho_b
+    # viscous velocity of the wall particle
+    vw0 = vel[b, 0]
+    vw1 = vel[b, 1]
+    vw2 = vel[b, 2] if dim == 3 else 0.0
+    if noslip[b]:
+        vel_visc[b, 0] = 2.0 * vw0 - vg0
+        vel_visc[b, 1] = 2.0 * vw1 - vg1
         if dim == 3:
-            m[3, nsys + 1] = t02
-            m[3, nsys + 2] = t12
-            m[0, nsys + 3] = sv2
-            m[1, nsys + 3] = t20
-            m[2, nsys + 3] = t21
-            m[3, nsys + 3] = t22
-            m[0, 3] = s_w2
-            m[1, 3] = s_02
-            m[2, 3] = s_12
-            m[3, 0] = s_g2
-            m[3, 1] = s_20
-            m[3, 2] = s_21
-            m[3, 3] = s_22
-            m[3, nsys] = r_g2
-        if sum_vw <= 0.0:
-            rho_b = rho0
-            vg0 = 0.0
-            vg1 = 0.0
-            vg2 = 0.0
-        else:
-            vg0 = sv0 / sum_vw
-            vg1 = sv1 / sum_vw
-            vg2 = sv2 / sum_vw
-            shepard = m[0, nsys] / sum_vw
-            rho_b = shepard
-            if abs(_solve_in_place(m, nsys, dim + 1)) >= DET_MIN:
-                # rho_b = rho_g + grad rho_g . (r_b - r_g), r_b - r_g = -normal
-                rho_b = m[0, nsys] - m[1, nsys] * normal[b, 0] - m[2, nsys] * normal[b, 1]
-                if dim == 3:
-                    rho_b -= m[3, nsys] * normal[b, 2]
-                # first-order corrected ghost velocity (exact for linear fields, where
-                # Shepard is biased when the ghost's support crosses the wall)
-                vg0 = m[0, nsys + 1]
-                vg1 = m[0, nsys + 2]
-                if dim == 3:
-                    vg2 = m[0, nsys + 3]
-        if rho_b < rho0:
-            rho_b = rho0
-        rho[b] = rho_b
-        # viscous velocity of the wall particle
-        vw0 = vel[b, 0]
-        vw1 = vel[b, 1]
-        vw2 = vel[b, 2] if dim == 3 else 0.0
-        if noslip[b]:
-            vel_visc[b, 0] = 2.0 * vw0 - vg0
-            vel_visc[b, 1] = 2.0 * vw1 - vg1
-            if dim == 3:
-                vel_visc[b, 2] = 2.0 * vw2 - vg2
-        else:
-            n0 = normal[b, 0]
-            n1 = normal[b, 1]
-            n2 = normal[b, 2] if dim == 3 else 0.0
-            nn = math.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
-            n0 /= nn
-            n1 /= nn
-            n2 /= nn
-            gn = vg0 * n0 + vg1 * n1 + vg2 * n2
-            wn = vw0 * n0 + vw1 * n1 + vw2 * n2
-            vel_visc[b, 0] = vg0 + (wn - gn) * n0
-            vel_visc[b, 1] = vg1 + (wn - gn) * n1
-            if dim == 3:
-                vel_visc[b, 2] = vg2 + (wn - gn) * n2
+            vel_visc[b, 2] = 2.0 * vw2 - vg2
+    else:
+        n0 = normal[b, 0]
+        n1 = normal[b, 1]
+        n2 = normal[b, 2] if dim == 3 else 0.0
+        nn = math.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
+        n0 /= nn
+        n1 /= nn
+        n2 /= nn
+        gn = vg0 * n0 + vg1 * n1 + vg2 * n2
+        wn = vw0 * n0 + vw1 * n1 + vw2 * n2
+        vel_visc[b, 0] = vg0 + (wn - gn) * n0
+        vel_visc[b, 1] = vg1 + (wn - gn) * n1
+        if dim == 3:
+            vel_visc[b, 2] = vg2 + (wn - gn) * n2
 
 
 @njit(cache=True, inline="always")
@@ -295,7 +296,3 @@ def _wrap(x, lo, hi):
     if x < lo:
         return x + length
     return x
-
-
-def make_scratch(dim):
-    return np.zeros((numba.config.NUMBA_NUM_THREADS, dim + 1, 2 * dim + 2))

@@ -4,7 +4,7 @@ of steps of four small scenes, as computed by the code before the speed work of 
 checks that the optimised passes reproduce these states to round-off.
 
 Regenerate only when the physics changes on purpose, and say so in the commit:
-    python tests/data/make_regression.py
+    python tests/data/make_regression.py [--out PATH]
 """
 import os
 import sys
@@ -42,12 +42,16 @@ def run_scene(case, sets, steps):
 
 
 def main():
+    import argparse
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--out", default=os.path.join(HERE, "regression.npz"))
+    args = ap.parse_args()
     out = {}
     for name, (case, sets, steps) in SCENES.items():
         for k, v in run_scene(case, sets, steps).items():
             out[f"{name}/{k}"] = v
         print(name, "t =", float(out[f"{name}/time"]))
-    np.savez_compressed(os.path.join(HERE, "regression.npz"), **out)
+    np.savez_compressed(args.out, **out)
 
 
 if __name__ == "__main__":
