@@ -114,15 +114,16 @@ def build(scene):
             raise SceneError(f"{int(out.sum())} fluid particles lie outside the domain "
                              f"{dlo.tolist()} - {dhi.tolist()}, e.g. at {fpos[out][0].tolist()}; "
                              f"enlarge scene.domain or move the fluid region")
+        _check_walls_in_domain(scene, wpos, wid, dlo, dhi, periodic)
     else:
         dlo = allpos.min(axis=0) - 2.0 * h
         dhi = allpos.max(axis=0) + 2.0 * h
         g_np = np.where(periodic, 0.0, gravity)
         if np.linalg.norm(g_np) > 0:
-            # headroom against gravity for splashes: the fluid's own extent
+            # headroom against gravity for splashes: the fluid's own extent along g
+            # (projected points: signed extent components would cancel under a rotated g)
             up = -g_np / np.linalg.norm(g_np)
-            ext = fpos.max(axis=0) - fpos.min(axis=0)
-            room = float(np.abs(ext @ up)) + 2.0 * h
+            room = _extent_along(fpos, up) + 2.0 * h
             dhi = dhi + np.maximum(up, 0) * room
             dlo = dlo + np.minimum(up, 0) * room
     for k, c in enumerate(pcols):
@@ -131,7 +132,9 @@ def build(scene):
 
     # sound speed
     fluid = scene.fluid
-    info = choose_sound_speed(scene, fpos, gravity, body, periodic)
+    # each wall particle's surface point is halfway to its ghost node (normal = 2 x that)
+    info = choose_sound_speed(scene, fpos, gravity, body, periodic,
+                              wall_surface=wpos + 0.5 * wnorm)
     c0 = info["c0"]
     b = tait_b(c0, fluid.rho0, fluid.gamma)
 
@@ -185,21 +188,68 @@ def _wall_velocity_fn(wall, dim):
     return lambda t, w=wall: project(w.velocity_at(t), dim)
 
 
-def choose_sound_speed(scene, fpos, gravity, body, periodic):
+def _extent_along(points, direction):
+    """Extent of `points` projected on the unit `direction`: invariant under rotating and
+    mirroring the points with the direction, unlike the bounding box's extent."""
+    along = points @ direction
+    return float(along.max() - along.min())
+
+
+def _check_walls_in_domain(scene, wpos, wid, dlo, dhi, periodic):
+    """A user-given domain must hold every wall particle: the neighbour grid would clamp
+    the ones outside into its edge cells, silently. Periodic columns take the periodic
+    range, inside which the walls are generated, so they are not checked."""
+    out = np.any(((wpos < dlo) | (wpos > dhi)) & ~periodic, axis=1)
+    if not out.any():
+        return
+    first = int(wid[out][0])
+    wall = scene.walls[first]
+    bad = wpos[out & (wid == first)]
+    layers = wall_layers(scene, wall)
+    raise SceneError(
+        f"wall '{wall.name}' ({wall.shape.describe()}): {len(bad)} of its particles lie "
+        f"outside scene.domain {dlo.tolist()} - {dhi.tolist()}, e.g. at "
+        f"{np.round(bad[0], 9).tolist()}; its particles fill the solid {layers} layers "
+        f"({layers * scene.dp:g} m) behind the surface, so extend scene.domain at least that "
+        f"far beyond the wall surface, or set scene.domain = None to choose it automatically")
+
+
+def choose_sound_speed(scene, fpos, gravity, body, periodic, wall_surface=None):
     """c0 = max(10 U, sqrt(nu U/(L delta)), sqrt(F L/delta)), delta = 0.01 (Morris et al.
-    1997), with U the velocity scale and L the length scale; a given c0 must be >= 10 U."""
+    1997), with U the velocity scale and L the length scale; a given c0 must be >= 10 U.
+
+    The gravity estimate of U is the free-fall speed sqrt(2 |g| H) (Bernoulli), g without
+    its periodic components (those drive the flow like a body force). H is the largest drop
+    open to the fluid along g: the fluid's extent projected on g (+ dp, so an axis-aligned
+    column gives its height) plus the drop from the fluid's bottom to the lowest point of
+    a wall surface (`wall_surface`, points on the walls) where that lies below: a block on
+    a slope can slide to its foot. Projections keep U unchanged when the scene is rotated
+    or mirrored (the bounding box's extent is not).
+    """
     fluid = scene.fluid
-    ext = fpos.max(axis=0) - fpos.min(axis=0) + scene.dp
+    dp = scene.dp
+    ext = fpos.max(axis=0) - fpos.min(axis=0) + dp
     nonper = ext[~periodic] if (~periodic).any() else ext
     length = scene.length_scale or float(nonper.min())
     g_np = np.where(periodic, 0.0, gravity)
     drive = np.where(periodic, gravity, 0.0) + body
+    gn = float(np.linalg.norm(g_np))
+    height, height_source = 0.0, "no gravity off the periodic axes"
+    if gn > 0:
+        ghat = g_np / gn
+        height, height_source = _extent_along(fpos, ghat) + dp, "fluid extent along g"
+        if wall_surface is not None and len(wall_surface):
+            # added as the drop below the fluid's bottom surface (dp/2 below its lowest
+            # particle), which is exactly 0 on a floor, so a tank's c0 does not move
+            fluid_bottom = float((fpos @ ghat).max()) + 0.5 * dp
+            below = float((wall_surface @ ghat).max()) - fluid_bottom
+            if below > 0:
+                height += below
+                height_source = "fluid top to lowest wall surface along g"
     if scene.velocity_scale is not None:
         u = float(scene.velocity_scale)
         source = "given"
     else:
-        gn = np.linalg.norm(g_np)
-        height = float(np.abs(ext @ (g_np / gn))) if gn > 0 else 0.0
         candidates = {"gravity": math.sqrt(2.0 * gn * height)}
         if fluid.nu > 0:
             candidates["body_force"] = float(np.linalg.norm(drive)) * length ** 2 / (2.0 * fluid.nu)
@@ -229,6 +279,6 @@ def choose_sound_speed(scene, fpos, gravity, body, periodic):
                              f"U={u:.4g} m/s ({source}): weak compressibility needs c0 >= "
                              f"{10 * u:.4g}; raise c0 or set c0=None to choose it")
     return {"c0": c0, "c0_reason": why, "velocity_scale": u, "velocity_source": source,
-            "length_scale": length,
+            "height_scale": height, "height_source": height_source, "length_scale": length,
             "reynolds": u * length / fluid.nu if fluid.nu > 0 else math.inf,
             "c0_criteria": needs}

@@ -37,15 +37,16 @@ def _convert(key, text, default):
             return True
         if low in ("0", "false", "no", "off"):
             return False
-        raise SceneError(f"--set {key}={text}: expected true or false")
+        raise SceneError(f"--set {key}={text}: expected a boolean (true or false; default "
+                         f"{default!r})")
     try:
         if isinstance(default, int):
             return int(text)
         if isinstance(default, float):
             return float(text)
     except ValueError:
-        raise SceneError(f"--set {key}={text}: expected a {type(default).__name__} "
-                         f"(default {default!r})") from None
+        kind = "an integer" if isinstance(default, int) else "a float"
+        raise SceneError(f"--set {key}={text}: expected {kind} (default {default!r})") from None
     return text
 
 

@@ -1,9 +1,14 @@
-"""Command line: `sphdem run CASE.py [--set k=v ...] [--out DIR] [--restart DIR]`,
-`sphdem models` (the registry)."""
+"""Command line: `sphdem run CASE.py [--set k=v ...] [--out DIR] [--restart DIR] [--json]`,
+`sphdem models` (the registry). Exit codes: 0 done, 2 bad input (SceneError, restart
+problems included), 3 unstable run, 4 the case's evaluate() failed after a completed run."""
 import argparse
 import json
+import numbers
 import os
 import sys
+import traceback
+
+EXIT_BAD_INPUT, EXIT_UNSTABLE, EXIT_EVALUATE_FAILED = 2, 3, 4
 
 
 def main(argv=None):
@@ -20,6 +25,8 @@ def main(argv=None):
                    help="numba threads (default: 1 below 20k particles, else all cores)")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
     r.add_argument("--params", action="store_true", help="list the case's parameters and exit")
+    r.add_argument("--json", action="store_true",
+                   help="print the whole summary as JSON instead of the short summary")
     sub.add_parser("models", help="list the registered models and their references")
     args = ap.parse_args(argv)
 
@@ -30,7 +37,7 @@ def main(argv=None):
 
     from .case import defaults, load_case
     from .geometry import SceneError
-    from .run import run_case
+    from .run import EvaluateFailed, run_case
     from .stepper import SimulationUnstable
     try:
         module = load_case(args.case)
@@ -40,19 +47,71 @@ def main(argv=None):
                 print(f"{k:20s} {d!r:>14}  {doc}")
             return 0
         out = args.out or args.restart or os.path.join("runs", module.CASE_NAME)
-        summary, _ = run_case(module, args.set, out=out, restart=args.restart,
-                              progress=not args.quiet, threads=args.threads)
+        summary, sim = run_case(module, args.set, out=out, restart=args.restart,
+                                progress=not args.quiet, threads=args.threads)
     except SceneError as exc:
         print(f"sphdem: error: {exc}", file=sys.stderr)
-        return 2
+        return EXIT_BAD_INPUT
     except SimulationUnstable as exc:
         print(f"sphdem: {exc}", file=sys.stderr)
         print(f"sphdem: diagnosis written to {os.path.join(out, 'summary.json')}", file=sys.stderr)
-        return 3
-    keys = [k for k in summary if k not in ("build", "params", "timings", "dt_limiters")]
-    print(json.dumps({k: summary[k] for k in keys}, indent=1, default=str))
-    print(f"output: {out}")
+        return EXIT_UNSTABLE
+    except EvaluateFailed as exc:
+        # the case's traceback first (where to fix it), the one-line verdict last
+        cause = exc.__cause__
+        traceback.print_exception(type(cause), cause, cause.__traceback__, file=sys.stderr)
+        print(f"sphdem: error: {exc}", file=sys.stderr)
+        return EXIT_EVALUATE_FAILED
+    if args.json:
+        from .output import _jsonable
+        print(json.dumps(summary, indent=1, default=_jsonable))
+    else:
+        print(format_summary(summary, sim.figures_of_merit, out))
     return 0
+
+
+def _brief(value, width=72):
+    """One-line rendering of a summary value; long lists and tables point to the file."""
+    if isinstance(value, bool) or value is None or isinstance(value, str):
+        return str(value)
+    if isinstance(value, numbers.Integral):
+        return str(int(value))
+    if isinstance(value, numbers.Real):
+        return f"{float(value):.4g}"
+    if isinstance(value, dict):
+        text = "{" + ", ".join(f"{k}: {_brief(v, width)}" for k, v in value.items()) + "}"
+        return text if len(text) <= width else f"{len(value)} entries (see summary.json)"
+    if isinstance(value, (list, tuple)):
+        text = "[" + ", ".join(_brief(v, width) for v in value) + "]"
+        return text if len(text) <= width else f"{len(value)} values (see summary.json)"
+    return str(value)
+
+
+def format_summary(summary, figures_of_merit, out):
+    """The few lines `sphdem run` ends with; `--json` prints the whole summary instead."""
+    build = summary.get("build", {})
+    rate = summary.get("particle_steps_per_second")
+    rate_text = f"{rate / 1e6:.3g} M particle-steps/s, " if rate else ""
+    threads = summary.get("threads")
+    lines = [
+        f"sphdem: {summary.get('case')} {summary.get('status')} at t = {summary['t_end']:.6g} s",
+        f"  particles  {summary['n_particles']} ({summary['n_fluid']} fluid, "
+        f"{summary['n_wall']} wall), c0 = {build.get('c0', float('nan')):.4g} m/s "
+        f"({build.get('c0_reason')})",
+        f"  steps      {summary['n_steps']}",
+        f"  wall time  {summary['wall_seconds']:.3g} s ({rate_text}{threads} "
+        f"thread{'' if threads == 1 else 's'})",
+    ]
+    if figures_of_merit:
+        lines.append("  figures of merit:")
+        width = max(len(k) for k in figures_of_merit)
+        lines += [f"    {k:{width}s}  {_brief(summary[k])}" for k in figures_of_merit]
+    warnings = summary.get("warnings") or []
+    for w in [warnings] if isinstance(warnings, str) else warnings:
+        lines.append(f"  warning: {w}")
+    if out:
+        lines.append(f"  output     {out} (summary.json: every figure; vtk/*.pvd for ParaView)")
+    return "\n".join(lines)
 
 
 if __name__ == "__main__":

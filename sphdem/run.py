@@ -5,23 +5,61 @@ summary.json and raises SimulationUnstable; no frame after the last good one is 
 The summary of every run holds n_particles, n_steps, t_end, wall_seconds and
 particle_steps_per_second (particles x steps / seconds of stepping, the first step, which
 includes JIT compilation or cache loading, excluded), so any run is also a measurement.
+If the case's evaluate() raises, the summary is still written (status 'evaluate_failed',
+evaluate_error) and EvaluateFailed is raised from the case's exception.
 """
 import json
 import math
 import os
 import time
+import traceback
 from collections import Counter
 
 import numpy as np
 
 from .build import build
 from .fluid.eos import tait_pressure
+from .geometry import SceneError
 from .kinds import FLUID
 from .output import write_json
 from .output.hdf5 import read_checkpoint, write_checkpoint, write_frame
 from .output.probes import ProbeSet
 from .output.vtk import to_xyz, write_pvd, write_vtp
 from .stepper import SimulationUnstable, Stepper
+
+
+class EvaluateFailed(RuntimeError):
+    """The case's evaluate() raised after a completed run; summary.json was written."""
+
+
+def read_restart(directory):
+    """read_checkpoint(directory/checkpoint.h5), its failures as SceneError naming the fix."""
+    path = os.path.join(directory, "checkpoint.h5")
+    try:
+        return read_checkpoint(path)
+    except FileNotFoundError:
+        raise SceneError(f"--restart {directory}: there is no checkpoint.h5 in it; point "
+                         f"--restart at the output folder (--out) of an earlier run that "
+                         f"wrote at least one frame") from None
+    except (OSError, ValueError, KeyError) as exc:
+        raise SceneError(f"--restart {directory}: {path} is not a readable sphdem checkpoint "
+                         f"({exc}); point --restart at the output folder of an earlier "
+                         f"sphdem run, or run the case afresh without --restart") from None
+
+
+def check_restart_case(directory, book, case_name):
+    if book.get("case") != case_name:
+        raise SceneError(f"--restart {directory}: its checkpoint was written by case "
+                         f"'{book.get('case')}', not '{case_name}'; restart it with that "
+                         f"case's file, or run this case without --restart")
+
+
+def end_time_key(params_spec):
+    """The case parameter that sets the end time: the first whose doc starts 'end time'."""
+    for key, spec in params_spec.items():
+        if isinstance(spec, tuple) and len(spec) > 1 and str(spec[1]).startswith("end time"):
+            return key
+    return None
 
 
 class Run:
@@ -55,8 +93,9 @@ def choose_threads(n_particles, requested=None):
 
 class Simulation:
     def __init__(self, scene, out=None, case_name="scene", case_params=None, evaluate=None,
-                 progress=True, write_vtk=True, checkpoint=True, threads=None):
+                 progress=True, write_vtk=True, checkpoint=True, threads=None, end_time_key=None):
         self.scene = scene
+        self.end_time_key = end_time_key  # named in the message of a restart with nothing to run
         self.out = out
         self.case_name = case_name
         self.case_params = dict(case_params or {})
@@ -71,6 +110,7 @@ class Simulation:
         self.pvd = {"fluid": [], "walls": []}
         self.limiters = Counter()
         self.summary = {}
+        self.figures_of_merit = []   # the keys evaluate() added to the summary
         self.threads = choose_threads(self.stepper.state.n, threads)
 
     # -- output -------------------------------------------------------------------
@@ -122,16 +162,46 @@ class Simulation:
                 "n_particles": self.stepper.state.n}
 
     def _restore(self, directory):
-        arrays, t, step, book = read_checkpoint(os.path.join(directory, "checkpoint.h5"))
+        arrays, t, step, book = read_restart(directory)
+        check_restart_case(directory, book, self.case_name)
         st = self.stepper.state
         if arrays["pos"].shape != st.arrays["pos"].shape:
-            raise ValueError(f"checkpoint in {directory} has {arrays['pos'].shape[0]} particles in "
-                             f"{arrays['pos'].shape[1]}D; this scene builds {st.n} in {st.dim}D: "
-                             f"restart with the same case and parameters")
+            old = book.get("case_params", {})
+            changed = [f"{k} ({old[k]!r} -> {v!r})" for k, v in self.case_params.items()
+                       if k in old and old[k] != v]
+            raise SceneError(f"--restart {directory}: its checkpoint has {arrays['pos'].shape[0]} "
+                             f"particles in {arrays['pos'].shape[1]}D; this scene builds {st.n} "
+                             f"in {st.dim}D (changed parameters: {', '.join(changed) or 'none'}); "
+                             f"restart with the checkpoint's geometry and resolution: --set "
+                             f"only the end time or output parameters")
+        t_end = self.scene.t_end
+        if t >= t_end * (1 - 1e-12):  # the loop's own end test: nothing would be stepped
+            key = self.end_time_key
+            value = self.case_params.get(key) if key else None
+            if isinstance(value, (int, float)) and not isinstance(value, bool) and t_end > 0:
+                # the cases' t_end is proportional to their end-time parameter
+                at = value * t / t_end
+                how = f"e.g. --set {key}={2 * at:.3g} (the checkpoint is at {key} = {at:.6g})"
+            elif key:
+                how = f"--set {key}=<a later end time>"
+            else:
+                how = "scene.t_end"
+            raise SceneError(f"--restart {directory}: the checkpoint is at t = {t:.6g} s >= "
+                             f"T_end = {t_end:.6g} s, the end time of this run, so nothing is "
+                             f"left to run; to continue, raise the end time past the "
+                             f"checkpoint: {how}")
         st.arrays = {k: np.ascontiguousarray(v.astype(st.arrays[k].dtype)) for k, v in arrays.items()}
         st.time, st.step = t, step
         self.frame = book["frame"]
         self.pvd = {k: [tuple(e) for e in v] for k, v in book["pvd"].items()}
+        if self.out is not None:
+            # entries are relative to the .pvd's folder: re-point the earlier frames, which
+            # stay in the restart folder, from the folder this run writes its .pvd to
+            src, dst = os.path.join(directory, "vtk"), os.path.join(self.out, "vtk")
+            if os.path.abspath(src) != os.path.abspath(dst):
+                self.pvd = {part: [(frame_time, os.path.relpath(os.path.join(src, name), dst))
+                                   for frame_time, name in entries]
+                            for part, entries in self.pvd.items()}
         self.limiters = Counter(book["limiters"])
         for k, rows in book["probes"].items():
             if k in self.probes.series:
@@ -150,6 +220,8 @@ class Simulation:
             os.makedirs(self.out, exist_ok=True)
         if restart:
             self._restore(restart)
+            self.stepper.state_replaced()
+        # rates at the start for frame 0 and the probes; the first step reuses them
         self.stepper.sort()
         self.stepper.rates(st.time)
         if not restart:
@@ -203,14 +275,31 @@ class Simulation:
             "timings": dict(self.stepper.timings), "dt_limiters": dict(self.limiters),
             "build": self.info, "frames": self.frame,
         }
+        evaluate_error = None
         if diagnosis is not None:
             self.summary["diagnosis"] = diagnosis
         elif self.evaluate is not None:
-            self.summary.update(self.evaluate(Run(self)))
-        if self.out:
-            write_json(os.path.join(self.out, "summary.json"), self.summary)
+            try:
+                figures = dict(self.evaluate(Run(self)))
+            except Exception as exc:  # keep the run's own results: write them, then raise
+                evaluate_error = exc
+                self.summary["status"] = "evaluate_failed"
+                self.summary["evaluate_error"] = f"{type(exc).__name__}: {exc}"
+                self.summary["evaluate_traceback"] = traceback.format_exc()
+            else:
+                self.summary.update(figures)
+                self.figures_of_merit = list(figures)
+        path = os.path.join(self.out, "summary.json") if self.out else None
+        if path:
+            write_json(path, self.summary)
         if error is not None:
             raise error
+        if evaluate_error is not None:
+            where = f"; its summary (status evaluate_failed) is in {path}" if path else ""
+            raise EvaluateFailed(
+                f"the case's evaluate() raised {type(evaluate_error).__name__}: {evaluate_error} "
+                f"after the run completed (t = {st.time:.6g} s, {st.step} steps){where}; fix "
+                f"evaluate() in the case file") from evaluate_error
         return self.summary
 
     def _bar(self, t0):
@@ -226,12 +315,14 @@ def run_case(module, sets=None, out=None, restart=None, progress=True, base_para
              threads=None):
     """Load-and-run helper shared by the CLI, tests and validation scripts."""
     from .case import apply_overrides
+    case_name = getattr(module, "CASE_NAME", "case")
     if restart and base_params is None:
-        book = read_checkpoint(os.path.join(restart, "checkpoint.h5"))[3]
+        book = read_restart(restart)[3]
+        check_restart_case(restart, book, case_name)  # before its params meet build()
         base_params = book["case_params"]
     params = apply_overrides(module.PARAMS, sets or [], base=base_params)
     scene = module.build(params)
-    sim = Simulation(scene, out=out, case_name=getattr(module, "CASE_NAME", "case"),
+    sim = Simulation(scene, out=out, case_name=case_name,
                      case_params=params, evaluate=getattr(module, "evaluate", None),
-                     progress=progress, threads=threads)
+                     progress=progress, threads=threads, end_time_key=end_time_key(module.PARAMS))
     return sim.run(restart=restart), sim

@@ -73,6 +73,15 @@ class Scene:
         s.add_fluid(Box((0, 0, 0), (1, 0, 2)))
         s.add_wall(Tank((0, 0, 0), (4, 0, 3)), name="tank", model="mdbc")
         s.t_end, s.output_interval = 2.0, 0.05
+
+    `domain` = (lo, hi), two 3-vectors (y ignored in 2D): the box the neighbour grid
+    covers; fluid that leaves it stops the run ("fluid left the domain"). None (the
+    default) chooses it: the box around all fluid and wall particles grown by 2h, plus
+    headroom against gravity for splashes (the fluid's extent along g, + 2h). Give it
+    when the fluid may go further, e.g. past the end of an open bed. A given domain
+    must hold every fluid particle and every wall particle (wall particles reach
+    layers x dp >= 2h behind the wall surface), else build() raises SceneError. Along
+    a periodic axis the domain is the periodic range, whatever `domain` says.
     """
 
     def __init__(self, dim, dp, coefh=1.0, gravity=(0.0, 0.0, -9.81), fluid=None,
@@ -87,7 +96,7 @@ class Scene:
         self.fluid_regions = []
         self.walls = []
         self.periodic = {}          # axis name -> (lo, hi)
-        self.domain = None          # (lo 3-vector, hi 3-vector) or None for automatic
+        self.domain = None          # (lo, hi) 3-vectors, or None: chosen (class docstring)
         self.viscosity = models.DEFAULTS["viscosity"]
         self.diffusion = models.DEFAULTS["diffusion"]
         self.shifting = models.DEFAULTS["shifting"]

@@ -37,9 +37,10 @@ CELL_MARGIN = 0.05   # cell size = 2h (1 + margin)
 MACH_WARN = 0.25     # fluid faster than this x c0 is reported (weak compressibility strained)
 # A run stops on Mach only when the excess is not a splash: more than MACH_STOP_FRACTION
 # of the fluid above MACH_WARN c0 (density errors ~ M^2/2 > 3 % in a sizeable part of the
-# flow) for MACH_STOP_STEPS consecutive steps (longer than a jet's impact transient).
+# flow, where a splash or an impact jet is a few particles) for MACH_STOP_STEPS
+# consecutive steps (sound crosses ~4h meanwhile: the density field has felt it).
 MACH_STOP_FRACTION = 0.05
-MACH_STOP_STEPS = 200
+MACH_STOP_STEPS = 20
 INTEGRATORS = ("symplectic", "verlet")
 
 
@@ -124,6 +125,7 @@ class Stepper:
         self._fill = np.zeros(ncells, dtype=np.int64)
         self.order = np.arange(n, dtype=np.int64)
         self.press = np.zeros(n)
+        self.inv_rho = np.ones(n)
         self.acc = np.zeros((n, dim))
         self.drho = np.zeros(n)
         self.gradc = np.zeros((n, dim))
@@ -179,8 +181,9 @@ class Stepper:
     # -- passes ---------------------------------------------------------------
     def sort(self):
         """Order fluid (and moving solids) by cell, then find the solids in the fluid's
-        reach: within 2h (1 + 2 CELL_MARGIN) at r^n, i.e. within 2h of some fluid
-        particle at any time of the step (each moves < CELL_MARGIN h per half step)."""
+        reach: within 2h (1 + CELL_MARGIN) at r^n, so within 2h of some fluid particle
+        at r^{n+1/2} too (each moves < CELL_MARGIN h per half step, a pair < 2 x that);
+        the stencil of cells >= h (1 + CELL_MARGIN) wide covers that reach."""
         a = self.state.arrays
         g = self.grid
         nf, n = self.n_fluid, self.state.n
@@ -197,7 +200,7 @@ class Stepper:
                                                  self.order, self._spare)
         a = self.state.arrays
         if n > nf:
-            reach = 2.0 * self.p.h * (1.0 + 2.0 * CELL_MARGIN)
+            reach = 2.0 * self.p.h * (1.0 + CELL_MARGIN)
             mark_solids_near_fluid(a["pos"], nf, g.stencil, self.fluid_start, reach,
                                    self._chunks(n - nf), self.near)
             self.n_active, self.n_active_mdbc = compact_active(
@@ -233,10 +236,10 @@ class Stepper:
                        a["noslip"], self.active_mdbc, self._chunks(self.n_active_mdbc),
                        self.fluid_start, g.stencil, g.lo, g.hi, g.periodic, p.h, p.rho0)
         pressure_pass(a["rho"], p.rho0, p.tait_b, p.gamma, nf, self.active, self.n_active,
-                      self.press)
+                      self.press, self.inv_rho)
         bounds = self._item_chunks()
         self.chunk_max = np.zeros((bounds.size - 1, 2))
-        self._pair(a["pos"], a["vel"], a["vel_visc"], a["rho"], self.press, a["mass"],
+        self._pair(a["pos"], a["vel"], a["vel_visc"], a["rho"], self.inv_rho, self.press, a["mass"],
                    a["kind"], nf, self.active, bounds, self.fluid_start, self.solid_start,
                    g.stencil, self._pair_params, self.acc, self.drho, self.gradc, self.divr,
                    self.work, self.chunk_max)

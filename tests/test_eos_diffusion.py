@@ -1,4 +1,4 @@
-"""Tait EOS round trip; the Fourtakas density diffusion vanishes for a hydrostatic state
+"""Tait EOS sound speed; the hydrostatic series of the Fourtakas term; the Fourtakas density diffusion vanishes for a hydrostatic state
 under a rotated gravity, where Molteni-Colagrossi does not."""
 import math
 
@@ -7,21 +7,25 @@ import pytest
 
 from sphdem.fluid.diffusion import hydrostatic_density_difference
 from sphdem.fluid.eos import density_from_pressure, tait_b, tait_pressure
-from sphdem.fluid.interaction import interact
 from sphdem.kinds import FLUID
-from sphdem.neighbours import bin_particles, counting_sort, make_grid
+from sphdem.state import new_state
+from sphdem.stepper import StepParams, Stepper
 
 
-def test_tait_round_trip():
-    b = tait_b(30.0, 1000.0, 7.0)
-    rho = np.linspace(950, 1080, 27)
-    p = np.array([tait_pressure(r, 1000.0, b, 7.0) for r in rho])
-    np.testing.assert_allclose(density_from_pressure(p, 1000.0, b, 7.0), rho, rtol=1e-13)
+def test_tait_sound_speed():
+    """dP/drho at rho0 is c0^2 (B = c0^2 rho0 / gamma, Monaghan 1994), to the central
+    difference's O(d^2) error."""
+    c0, rho0 = 30.0, 1000.0
+    b = tait_b(c0, rho0, 7.0)
+    d = 1e-3
+    slope = (tait_pressure(rho0 + d, rho0, b, 7.0) - tait_pressure(rho0 - d, rho0, b, 7.0)) / (2 * d)
+    assert slope == pytest.approx(c0 ** 2, rel=1e-8)
     assert tait_pressure(1000.0, 1000.0, b, 7.0) == 0.0
 
 
-@pytest.mark.parametrize("x", [1e-6, -3e-4, 5e-3, -9e-3, 0.05, -0.2])
+@pytest.mark.parametrize("x", [1e-6, -3e-4, 5e-3, -9e-3])
 def test_hydrostatic_series_matches_power(x):
+    """The series branch (|P/B| < 1e-2) against the exact power."""
     b = 1e5
     exact = 1000.0 * ((1 + x) ** (1 / 7.0) - 1)
     assert hydrostatic_density_difference(x * b, 1000.0, b, 7.0) == pytest.approx(exact, rel=1e-7)
@@ -40,22 +44,20 @@ def _ddt_rate(hydrostatic, theta):
     down = g / np.linalg.norm(g)
     depth = pos @ down - (pos @ down).min()
     rho = density_from_pressure(rho0 * 9.81 * depth, rho0, b, gamma)
-    grid = make_grid(pos.min(0) - 3 * h, pos.max(0) + 3 * h, 2.1 * h, [False, False])
-    cell_of = np.zeros(len(pos), np.int64)
-    order = np.zeros(len(pos), np.int64)
-    start = np.zeros(grid.ncells + 1, np.int64)
-    bin_particles(pos, grid.lo, grid.cell_size, grid.ncell, cell_of)
-    counting_sort(cell_of, grid.ncells, order, start)
-    pos, rho = np.ascontiguousarray(pos[order]), rho[order]
     N = len(pos)
-    z2 = np.zeros((N, 2))
-    press = np.array([tait_pressure(r, rho0, b, gamma) for r in rho])
-    out = [np.zeros((N, 2)), np.zeros(N), np.zeros((N, 2)), np.zeros(N), np.zeros(N)]
-    interact(pos, z2, z2.copy(), rho, press, np.full(N, rho0 * dp * dp),
-             np.full(N, FLUID, np.int8), grid.lo, grid.cell_size, start, *grid.tables,
-             h, rho0, c0, b, gamma, 0.0, 1e-4, 0.0, 0.1, hydrostatic, g, np.zeros(2), g, *out)
+    state = new_state(pos, np.zeros((N, 2)), rho, np.full(N, rho0 * dp * dp),
+                      np.full(N, FLUID, np.int8), np.full(N, -1, np.int32), np.zeros((N, 2)),
+                      np.zeros(N, np.uint8))
+    params = StepParams(dim=2, dp=dp, h=h, rho0=rho0, c0=c0, tait_b=b, gamma=gamma, nu=0.0,
+                        gravity=g, body_force=np.zeros(2), domain_lo=pos.min(0) - 3 * h,
+                        domain_hi=pos.max(0) + 3 * h, periodic=np.array([False, False]),
+                        delta_phi=0.1, hydrostatic_ddt=hydrostatic, ddt_gravity=g)
+    stepper = Stepper(params, state)
+    stepper.sort()
+    stepper.rates(0.0)
+    pos = state.arrays["pos"]
     top = pos[:, 1] > n * dp - 2 * h
-    return out[1], top
+    return stepper.drho, top
 
 
 @pytest.mark.parametrize("theta", [0.0, 0.3, 1.0])

@@ -11,10 +11,10 @@ def _search(pos, lo, hi, cutoff, periodic):
     cell_of = np.zeros(len(pos), np.int64)
     order = np.zeros(len(pos), np.int64)
     start = np.zeros(grid.ncells + 1, np.int64)
-    bin_particles(pos, grid.lo, grid.cell_size, grid.ncell, cell_of)
-    counting_sort(cell_of, grid.ncells, order, start)
+    bin_particles(pos, 0, len(pos), grid.lo, grid.cell_size, grid.ncell, cell_of)
+    counting_sort(cell_of, 0, len(pos), order, start, np.zeros(grid.ncells, np.int64))
     spos = np.ascontiguousarray(pos[order])
-    pairs, disp = pairs_within(spos, spos, cutoff, grid.lo, grid.cell_size, start, *grid.tables)
+    pairs, disp = pairs_within(spos, spos, cutoff, grid.stencil, start)
     keep = pairs[:, 0] != pairs[:, 1]
     found = {(int(order[i]), int(order[j])) for i, j in pairs[keep]}
     return found, spos, pairs[keep], disp[keep]

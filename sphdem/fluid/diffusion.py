@@ -25,6 +25,7 @@ def hydrostatic_density_difference(ph, rho0, b, gamma):
 
 
 @njit(cache=True, inline="always")
-def diffusion_pair(rho_a, rho_b, rho_h, fab, r2, eta2, vol_b):
-    """psi_ab . grad_a W_ab V_b (without the delta_phi h c0 factor)."""
-    return 2.0 * (rho_a - rho_b - rho_h) * fab * r2 / (r2 + eta2) * vol_b
+def diffusion_pair(rho_a, rho_b, rho_h, fab, r2_over_r2e, vol_b):
+    """psi_ab . grad_a W_ab V_b (without the delta_phi h c0 factor); r2_over_r2e is
+    r^2 / (r^2 + eta^2)."""
+    return 2.0 * (rho_a - rho_b - rho_h) * fab * r2_over_r2e * vol_b

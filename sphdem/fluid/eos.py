@@ -19,11 +19,13 @@ def tait_density(p, rho0, b, gamma):
 
 
 @njit(cache=True, parallel=True)
-def pressure_pass(rho, rho0, b, gamma, n_fluid, active, n_active, press):
-    """Pressure of the fluid [0, n_fluid) and of the solids active[:n_active]."""
+def pressure_pass(rho, rho0, b, gamma, n_fluid, active, n_active, press, inv_rho):
+    """Pressure and 1/rho of the fluid [0, n_fluid) and of the solids active[:n_active]
+    (1/rho once per particle saves a division per pair in the pair pass)."""
     for i in prange(n_fluid + n_active):
         a = np.int64(i) if i < n_fluid else active[i - n_fluid]   # one integer type
         press[a] = tait_pressure(rho[a], rho0, b, gamma)
+        inv_rho[a] = 1.0 / rho[a]
 
 
 def density_from_pressure(p, rho0, b, gamma):

@@ -55,20 +55,22 @@ PairParams = namedtuple("PairParams", "h rho0 c0 tait_b gamma nu eta2_visc art_a
 
 
 @njit(cache=True, inline="always")
-def momentum_pair(laminar, artificial, mb, pa, pb, rhoa, rhob, fab, r2, wdotr, inv_r2e,
-                  nu, eta2_v, art_c):
+def momentum_pair(laminar, artificial, mb, pa, pb, rhoa, rhob, inv_rhoa, inv_rhob, fab, r2,
+                  wdotr, inv_r2e, nu, eta2_v, art_c):
     """(pressure + artificial viscosity factor, laminar factor) of a pair: the
     acceleration of a is pf r_ab + vf w_ab.
     Pressure: -m_b (P_a + P_b)/(rho_a rho_b) F_ab (Monaghan 1992, symmetric form).
     Laminar: m_b 4 nu r^2 F_ab / ((r^2 + eta_v^2)(rho_a + rho_b)) (Lo & Shao 2002).
     Artificial: -m_b Pi_ab F_ab, Pi_ab = -alpha c0 h w.r/(r^2 + eta^2) 2/(rho_a + rho_b)
     for approaching pairs (Monaghan 1992); art_c = alpha c0 h."""
-    pf = -mb * (pa + pb) / (rhoa * rhob) * fab
+    pf = -mb * (pa + pb) * inv_rhoa * inv_rhob * fab
     vf = 0.0
-    if laminar:
-        vf = mb * 4.0 * nu * r2 * fab / ((r2 + eta2_v) * (rhoa + rhob))
-    if artificial and wdotr < 0.0:
-        pf += mb * art_c * wdotr * inv_r2e * 2.0 / (rhoa + rhob) * fab
+    if laminar or artificial:
+        mf_sum = mb * fab / (rhoa + rhob)
+        if laminar:
+            vf = 4.0 * nu * r2 * mf_sum / (r2 + eta2_v)
+        if artificial and wdotr < 0.0:
+            pf += 2.0 * art_c * wdotr * inv_r2e * mf_sum
     return pf, vf
 
 
@@ -85,7 +87,7 @@ def pair_pass(variant):
     iz = dim - 1
 
     @njit(cache=True, parallel=True, fastmath=FASTMATH)
-    def pair_kernel(pos, vel, vel_visc, rho, press, mass, kind, n_fluid, active, bounds,
+    def pair_kernel(pos, vel, vel_visc, rho, inv_rho, press, mass, kind, n_fluid, active, bounds,
                     fluid_start, solid_start, st, prm, acc, drho, gradc, divr, work,
                     chunk_max):
         """Items [0, n_fluid) are the fluid particles, items n_fluid + k the solid
@@ -116,6 +118,7 @@ def pair_pass(variant):
                 else:
                     wxa, wya, wza = point_xyz(vel_visc[a], dim)
                 rhoa = rho[a]
+                inv_rhoa = inv_rho[a]
                 pa = press[a]
                 ax = 0.0
                 ay = 0.0
@@ -145,14 +148,16 @@ def pair_pass(variant):
                             rz = za - pos[b, iz] - sz
                             ry = (ya - pos[b, 1] - sy) if three_d else 0.0
                             r2 = rx * rx + ry * ry + rz * rz
-                            if r2 >= cut2 or b == a:
+                            # the pair a-a adds exactly zero to every sum: no test for it
+                            if r2 >= cut2:
                                 continue
                             # Wendland C2 gradient factor F (kernels.wendland_f), inlined
                             t = 1.0 - 0.5 * math.sqrt(r2) * inv_h
                             fab = f_coef * t * t * t
                             rhob = rho[b]
+                            inv_rhob = inv_rho[b]
                             mb = mass[b]
-                            volb = mb / rhob
+                            volb = mb * inv_rhob
                             inv_r2e = 1.0 / (r2 + eta2)
                             vx = uxa - vel[b, 0]
                             vz = uza - vel[b, iz]
@@ -169,7 +174,7 @@ def pair_pass(variant):
                                 wz = wza - vel_visc[b, iz]
                                 wy = (wya - vel_visc[b, 1]) if three_d else 0.0
                             pf, vf = momentum_pair(laminar, artificial, mb, pa, press[b],
-                                                   rhoa, rhob, fab, r2,
+                                                   rhoa, rhob, inv_rhoa, inv_rhob, fab, r2,
                                                    wx * rx + wy * ry + wz * rz, inv_r2e,
                                                    nu, eta2_v, art_c)
                             ax += pf * rx + vf * wx
@@ -191,7 +196,7 @@ def pair_pass(variant):
                                                          prm.hgz * rz)
                                         rho_h = hydrostatic_density_difference(
                                             ph, prm.rho0, prm.tait_b, prm.gamma)
-                                    diff += diffusion_pair(rhoa, rhob, rho_h, fab, r2, eta2,
+                                    diff += diffusion_pair(rhoa, rhob, rho_h, fab, r2 * inv_r2e,
                                                            volb)
                 work[item] = visited
                 if is_fluid:
