@@ -23,6 +23,7 @@ PARAMS = {
     "t_visc": (1.0, "end time in units of L^2 / nu"),
     "wall": ("mdbc", "wall model: dbc or mdbc"),
     "shifting": ("none", "shifting model"),
+    "integrator": ("symplectic", "time integration scheme: symplectic or verlet"),
     "diffusion": ("fourtakas", "density diffusion model"),
     "c0": (0.0, "sound speed (m/s); 0 = choose from the scene"),
     "coefh": (1.0, "h = coefh sqrt(2) dp"),
@@ -48,6 +49,7 @@ def build(p):
                model=p["wall"], velocity=(v0(p), 0, 0))
     s.length_scale = L
     s.shifting = p["shifting"]
+    s.integrator = p["integrator"]
     s.diffusion = p["diffusion"]
     s.t_end = p["t_visc"] * L * L / nu
     s.output_interval = s.t_end / p["frames"]

@@ -28,6 +28,7 @@ PARAMS = {
     "nu": (1e-6, "kinematic viscosity (m^2/s)"),
     "diffusion": ("fourtakas", "density diffusion model"),
     "shifting": ("lind", "shifting model"),
+    "integrator": ("symplectic", "time integration scheme: symplectic or verlet"),
     "coefh": (1.0, "h = coefh sqrt(2) dp"),
     "frames": (20, "number of output frames"),
     "c0": (0.0, "sound speed (m/s); 0 = choose from the scene"),
@@ -51,6 +52,7 @@ def build(p):
     s.artificial_alpha = p["alpha"]
     s.diffusion = p["diffusion"]
     s.shifting = p["shifting"]
+    s.integrator = p["integrator"]
     s.t_end = p["T_end"] * math.sqrt(L / (2 * g))
     s.output_interval = s.t_end / p["frames"]
     s.probe_interval = 0.02 * math.sqrt(L / (2 * g))  # every 0.02 in T

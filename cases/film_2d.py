@@ -25,6 +25,7 @@ PARAMS = {
     "t_visc": (1.5, "end time in units of h_N^2 / nu"),
     "wall": ("mdbc", "bed wall model"),
     "shifting": ("lind", "shifting model"),
+    "integrator": ("symplectic", "time integration scheme: symplectic or verlet"),
     "diffusion": ("fourtakas", "density diffusion model"),
     "g": (9.81, "gravity (m/s^2)"),
     "coefh": (1.0, "h = coefh sqrt(2) dp"),
@@ -56,6 +57,7 @@ def build(p):
     s.velocity_scale = us
     s.length_scale = hn
     s.shifting = p["shifting"]
+    s.integrator = p["integrator"]
     s.diffusion = p["diffusion"]
     s.t_end = p["t_visc"] * hn * hn / nu
     s.output_interval = s.t_end / p["frames"]

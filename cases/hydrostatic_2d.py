@@ -25,6 +25,7 @@ PARAMS = {
     "alpha": (0.01, "artificial viscosity coefficient"),
     "nu": (1e-6, "kinematic viscosity (m^2/s)"),
     "shifting": ("none", "shifting model"),
+    "integrator": ("symplectic", "time integration scheme: symplectic or verlet"),
     "c0": (0.0, "sound speed (m/s); 0 = choose from the scene"),
     "U": (0.0, "velocity scale for c0 (m/s); 0 = sqrt(2 g H)"),
     "coefh": (1.0, "h = coefh sqrt(2) dp"),
@@ -43,6 +44,7 @@ def build(p):
     s.artificial_alpha = p["alpha"]
     s.diffusion = p["diffusion"]
     s.shifting = p["shifting"]
+    s.integrator = p["integrator"]
     s.velocity_scale = p["U"] or None
     s.t_end = p["t_end"]
     s.output_interval = p["t_end"] / 10

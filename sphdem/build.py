@@ -174,6 +174,7 @@ def build(scene):
         delta_phi=0.0 if scene.diffusion == "none" else scene.delta_phi,
         hydrostatic_ddt=scene.diffusion == "fourtakas",
         shifting=scene.shifting == "lind", shift_a=scene.shift_a, cfl=scene.cfl,
+        integrator=scene.integrator, verlet_euler_every=scene.verlet_euler_every,
         visc_lambda=scene.visc_lambda, dt_viscous=scene.dt_viscous, dt_fixed=scene.dt_fixed,
         density_band=scene.density_band, wall_velocity=wall_vel)
     info.update(n_fluid=n_f, n_wall=n_w, n_particles=n_f + n_w, h=h, dp=dp, dim=dim,

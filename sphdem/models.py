@@ -34,6 +34,14 @@ REGISTRY = {
                       "left unshifted", "Lind et al. 2012 JCP 231:1499"),
         "none": Model("none", "no shifting", "-"),
     },
+    "integrator": {
+        "symplectic": Model("symplectic", "symplectic position Verlet, two force evaluations "
+                            "per step (the paper's scheme)",
+                            "Leimkuhler et al. 1996; Dominguez et al. 2022 CPM 9:867"),
+        "verlet": Model("verlet", "Verlet with an Euler step every verlet_euler_every steps, "
+                        "one force evaluation per step",
+                        "Verlet 1967 Phys. Rev. 159:98; Monaghan 1992 ARAA 30:543"),
+    },
     "wall": {
         "dbc": Model("dbc", "dynamic boundary: wall density from continuity",
                      "Crespo et al. 2007 CMC 5:173"),
@@ -49,6 +57,7 @@ REGISTRY = {
 }
 
 DEFAULTS = {"viscosity": "laminar", "diffusion": "fourtakas", "shifting": "none",
+            "integrator": "symplectic",
             "wall": "mdbc", "slip": "noslip"}
 
 

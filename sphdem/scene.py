@@ -100,6 +100,8 @@ class Scene:
         self.viscosity = models.DEFAULTS["viscosity"]
         self.diffusion = models.DEFAULTS["diffusion"]
         self.shifting = models.DEFAULTS["shifting"]
+        self.integrator = models.DEFAULTS["integrator"]
+        self.verlet_euler_every = 40    # Verlet: an Euler step every this many steps
         self.artificial_alpha = 0.01    # used by the 'artificial' viscosity models
         self.delta_phi = 0.1            # density diffusion coefficient (Fourtakas et al. 2019)
         self.eta2_viscous = 1e-4        # eta^2 / h^2 of the laminar term (0.01 in the paper: -2 % bias)
@@ -183,6 +185,10 @@ class Scene:
         models.check("viscosity", self.viscosity, "viscosity")
         models.check("diffusion", self.diffusion, "diffusion")
         models.check("shifting", self.shifting, "shifting")
+        models.check("integrator", self.integrator, "integrator")
+        if not (isinstance(self.verlet_euler_every, int) and self.verlet_euler_every >= 1):
+            raise SceneError(f"verlet_euler_every={self.verlet_euler_every}: an integer >= 1 "
+                             f"(40 in DualSPHysics)")
         for w in self.walls:
             models.check("wall", w.model, f"wall '{w.name}' model")
             models.check("slip", w.slip, f"wall '{w.name}' slip")

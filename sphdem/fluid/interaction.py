@@ -74,21 +74,89 @@ def momentum_pair(laminar, artificial, mb, pa, pb, rhoa, rhob, inv_rhoa, inv_rho
     return pf, vf
 
 
+@njit(cache=True, inline="always", fastmath=FASTMATH)
+def neighbour_sums(a_fluid, b_fluid, flags, k, pa_, sums, b0, b1, sx, sy, sz,
+                   pos, vel, vel_visc, rho, inv_rho, press, mass):
+    """Adds the pairs (a, b), b = b0 .. b1 - 1 imaged by (sx, sy, sz), to `sums` and
+    returns it. a_fluid, b_fluid and flags = (three_d, laminar, artificial, ddt,
+    hydrostatic, shifting) are constants where the kernel calls it, so each of its three
+    uses (fluid-fluid, fluid-solid, solid-fluid) compiles to a loop without their branches.
+    k = (h, inv_h, f_coef, eta2, eta2_v, cut2, nu, art_c, rho0, tait_b, gamma, hgx, hgy, hgz);
+    pa_ = (x, y, z, u, v, w, viscous u, v, w, rho, 1/rho, P) of a;
+    sums = (ax, ay, az, continuity, diffusion, grad C x, y, z, div r, max dt factor)."""
+    three_d, laminar, artificial, ddt, hydrostatic, shifting = flags
+    h, inv_h, f_coef, eta2, eta2_v, cut2, nu, art_c, rho0, tait_b, gamma, hgx, hgy, hgz = k
+    xa, ya, za, uxa, uya, uza, wxa, wya, wza, rhoa, inv_rhoa, pa = pa_
+    ax, ay, az, cont, diff, gcx, gcy, gcz, div, tv_max = sums
+    iz = 2 if three_d else 1
+    for b in range(b0, b1):
+        rx = xa - pos[b, 0] - sx
+        rz = za - pos[b, iz] - sz
+        ry = (ya - pos[b, 1] - sy) if three_d else 0.0
+        r2 = rx * rx + ry * ry + rz * rz
+        # the pair a-a adds exactly zero to every sum: no test for it
+        if r2 >= cut2:
+            continue
+        # Wendland C2 gradient factor F (kernels.wendland_f), inlined
+        t = 1.0 - 0.5 * math.sqrt(r2) * inv_h
+        fab = f_coef * t * t * t
+        rhob = rho[b]
+        inv_rhob = inv_rho[b]
+        mb = mass[b]
+        volb = mb * inv_rhob
+        inv_r2e = 1.0 / (r2 + eta2)
+        vx = uxa - vel[b, 0]
+        vz = uza - vel[b, iz]
+        vy = (uya - vel[b, 1]) if three_d else 0.0
+        vdotr = vx * rx + vy * ry + vz * rz
+        cont += volb * vdotr * fab
+        # viscous velocity difference: solids enter by vel_visc
+        if b_fluid:
+            wx = wxa - vel[b, 0]
+            wz = wza - vel[b, iz]
+            wy = (wya - vel[b, 1]) if three_d else 0.0
+        else:
+            wx = wxa - vel_visc[b, 0]
+            wz = wza - vel_visc[b, iz]
+            wy = (wya - vel_visc[b, 1]) if three_d else 0.0
+        pf, vf = momentum_pair(laminar, artificial, mb, pa, press[b], rhoa, rhob, inv_rhoa,
+                               inv_rhob, fab, r2, wx * rx + wy * ry + wz * rz, inv_r2e, nu,
+                               eta2_v, art_c)
+        ax += pf * rx + vf * wx
+        ay += pf * ry + vf * wy
+        az += pf * rz + vf * wz
+        if a_fluid:
+            if shifting:
+                gcx += volb * fab * rx
+                gcy += volb * fab * ry
+                gcz += volb * fab * rz
+                div -= volb * fab * r2
+            tv = abs(h * vdotr * inv_r2e)
+            if tv > tv_max:
+                tv_max = tv
+            if ddt and b_fluid:
+                rho_h = 0.0
+                if hydrostatic:
+                    ph = rho0 * (hgx * rx + hgy * ry + hgz * rz)
+                    rho_h = hydrostatic_density_difference(ph, rho0, tait_b, gamma)
+                diff += diffusion_pair(rhoa, rhob, rho_h, fab, r2 * inv_r2e, volb)
+    return ax, ay, az, cont, diff, gcx, gcy, gcz, div, tv_max
+
+
 @lru_cache(maxsize=None)
 def pair_pass(variant):
     """The compiled pair pass of one Variant (see the module docstring)."""
     dim = int(variant.dim)
-    laminar = bool(variant.laminar)
-    artificial = bool(variant.artificial)
-    ddt = variant.diffusion != "none"
-    hydrostatic = variant.diffusion == "fourtakas"
-    shifting = bool(variant.shifting)
     three_d = dim == 3
     iz = dim - 1
+    flags = (three_d, bool(variant.laminar), bool(variant.artificial),
+             variant.diffusion != "none", variant.diffusion == "fourtakas",
+             bool(variant.shifting))
+    shifting = flags[5]
 
     @njit(cache=True, parallel=True, fastmath=FASTMATH)
-    def pair_kernel(pos, vel, vel_visc, rho, inv_rho, press, mass, kind, n_fluid, active, bounds,
-                    fluid_start, solid_start, st, prm, acc, drho, gradc, divr, work,
+    def pair_kernel(pos, vel, vel_visc, rho, inv_rho, press, mass, kind, n_fluid, active,
+                    bounds, fluid_start, solid_start, st, prm, acc, drho, gradc, divr, work,
                     chunk_max):
         """Items [0, n_fluid) are the fluid particles, items n_fluid + k the solid
         active[k]; chunk c (one per thread) takes items bounds[c] .. bounds[c+1] - 1.
@@ -96,131 +164,80 @@ def pair_pass(variant):
         candidates it visited, chunk_max[c] = (max fluid |a|^2, max time-step factor)."""
         h = prm.h
         alpha = wendland_alpha(h, dim)
-        inv_h = 1.0 / h
-        f_coef = -5.0 * alpha / (h * h)
-        eta2 = 0.01 * h * h
-        eta2_v = prm.eta2_visc * h * h
-        cut2 = 4.0 * h * h
+        k = (h, 1.0 / h, -5.0 * alpha / (h * h), 0.01 * h * h, prm.eta2_visc * h * h,
+             4.0 * h * h, prm.nu, prm.art_alpha * prm.c0 * h, prm.rho0, prm.tait_b,
+             prm.gamma, prm.hgx, prm.hgy, prm.hgz)
         ddt_scale = prm.delta_phi * h * prm.c0
-        art_c = prm.art_alpha * prm.c0 * h
-        nu = prm.nu
+        zero = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         for c in prange(bounds.size - 1):
             cell_lo, cell_hi, run_shift = run_buffers()
             amax2 = 0.0
             tmax = 0.0
-            for item in range(bounds[c], bounds[c + 1]):
-                is_fluid = item < n_fluid
-                a = item if is_fluid else active[item - n_fluid]
+            # fluid items: fluid and solid neighbours
+            for a in range(bounds[c], min(bounds[c + 1], n_fluid)):
                 xa, ya, za = point_xyz(pos[a], dim)
                 uxa, uya, uza = point_xyz(vel[a], dim)
-                if is_fluid:
-                    wxa, wya, wza = uxa, uya, uza
-                else:
-                    wxa, wya, wza = point_xyz(vel_visc[a], dim)
-                rhoa = rho[a]
-                inv_rhoa = inv_rho[a]
-                pa = press[a]
-                ax = 0.0
-                ay = 0.0
-                az = 0.0
-                cont = 0.0
-                diff = 0.0
-                gcx = 0.0
-                gcy = 0.0
-                gcz = 0.0
-                div = 0.0
-                tv_max = 0.0
+                pa_ = (xa, ya, za, uxa, uya, uza, uxa, uya, uza, rho[a], inv_rho[a], press[a])
+                sums = zero
                 visited = 0
                 nr = stencil_runs(xa, ya, za, st, cell_lo, cell_hi, run_shift)
                 for r in range(nr):
-                    sx = run_shift[r, 0]
-                    sy = run_shift[r, 1]
-                    sz = run_shift[r, 2]
-                    # side 0: fluid neighbours; side 1: solid neighbours (fluid a only)
-                    for side in range(2 if is_fluid else 1):
-                        table = fluid_start if side == 0 else solid_start
-                        b_fluid = side == 0
-                        b0 = table[cell_lo[r]]
-                        b1 = table[cell_hi[r]]
-                        visited += b1 - b0
-                        for b in range(b0, b1):
-                            rx = xa - pos[b, 0] - sx
-                            rz = za - pos[b, iz] - sz
-                            ry = (ya - pos[b, 1] - sy) if three_d else 0.0
-                            r2 = rx * rx + ry * ry + rz * rz
-                            # the pair a-a adds exactly zero to every sum: no test for it
-                            if r2 >= cut2:
-                                continue
-                            # Wendland C2 gradient factor F (kernels.wendland_f), inlined
-                            t = 1.0 - 0.5 * math.sqrt(r2) * inv_h
-                            fab = f_coef * t * t * t
-                            rhob = rho[b]
-                            inv_rhob = inv_rho[b]
-                            mb = mass[b]
-                            volb = mb * inv_rhob
-                            inv_r2e = 1.0 / (r2 + eta2)
-                            vx = uxa - vel[b, 0]
-                            vz = uza - vel[b, iz]
-                            vy = (uya - vel[b, 1]) if three_d else 0.0
-                            vdotr = vx * rx + vy * ry + vz * rz
-                            cont += volb * vdotr * fab
-                            # viscous velocity difference: solids enter by vel_visc
-                            if b_fluid:
-                                wx = wxa - vel[b, 0]
-                                wz = wza - vel[b, iz]
-                                wy = (wya - vel[b, 1]) if three_d else 0.0
-                            else:
-                                wx = wxa - vel_visc[b, 0]
-                                wz = wza - vel_visc[b, iz]
-                                wy = (wya - vel_visc[b, 1]) if three_d else 0.0
-                            pf, vf = momentum_pair(laminar, artificial, mb, pa, press[b],
-                                                   rhoa, rhob, inv_rhoa, inv_rhob, fab, r2,
-                                                   wx * rx + wy * ry + wz * rz, inv_r2e,
-                                                   nu, eta2_v, art_c)
-                            ax += pf * rx + vf * wx
-                            ay += pf * ry + vf * wy
-                            az += pf * rz + vf * wz
-                            if is_fluid:
-                                if shifting:
-                                    gcx += volb * fab * rx
-                                    gcy += volb * fab * ry
-                                    gcz += volb * fab * rz
-                                    div -= volb * fab * r2
-                                tv = abs(h * vdotr * inv_r2e)
-                                if tv > tv_max:
-                                    tv_max = tv
-                                if ddt and b_fluid:
-                                    rho_h = 0.0
-                                    if hydrostatic:
-                                        ph = prm.rho0 * (prm.hgx * rx + prm.hgy * ry +
-                                                         prm.hgz * rz)
-                                        rho_h = hydrostatic_density_difference(
-                                            ph, prm.rho0, prm.tait_b, prm.gamma)
-                                    diff += diffusion_pair(rhoa, rhob, rho_h, fab, r2 * inv_r2e,
-                                                           volb)
-                work[item] = visited
-                if is_fluid:
-                    ax += prm.gx
-                    ay += prm.gy
-                    az += prm.gz
-                    drho[a] = rhoa * cont + ddt_scale * diff
-                    if shifting:
-                        gradc[a, 0] = gcx
-                        gradc[a, iz] = gcz
-                        if three_d:
-                            gradc[a, 1] = gcy
-                        divr[a] = div
-                    a2 = ax * ax + ay * ay + az * az
-                    if not (a2 <= amax2):   # catches NaN
-                        amax2 = a2 if math.isfinite(a2) else math.inf
-                    if not (tv_max <= tmax):
-                        tmax = tv_max if math.isfinite(tv_max) else math.inf
-                else:
-                    drho[a] = rhoa * cont if kind[a] == WALL_DBC else 0.0
+                    f0 = fluid_start[cell_lo[r]]
+                    f1 = fluid_start[cell_hi[r]]
+                    s0 = solid_start[cell_lo[r]]
+                    s1 = solid_start[cell_hi[r]]
+                    visited += f1 - f0 + s1 - s0
+                    sums = neighbour_sums(True, True, flags, k, pa_, sums, f0, f1,
+                                          run_shift[r, 0], run_shift[r, 1], run_shift[r, 2],
+                                          pos, vel, vel_visc, rho, inv_rho, press, mass)
+                    sums = neighbour_sums(True, False, flags, k, pa_, sums, s0, s1,
+                                          run_shift[r, 0], run_shift[r, 1], run_shift[r, 2],
+                                          pos, vel, vel_visc, rho, inv_rho, press, mass)
+                ax, ay, az, cont, diff, gcx, gcy, gcz, div, tv_max = sums
+                work[a] = visited
+                ax += prm.gx
+                ay += prm.gy
+                az += prm.gz
                 acc[a, 0] = ax
                 acc[a, iz] = az
                 if three_d:
                     acc[a, 1] = ay
+                drho[a] = rho[a] * cont + ddt_scale * diff
+                if shifting:
+                    gradc[a, 0] = gcx
+                    gradc[a, iz] = gcz
+                    if three_d:
+                        gradc[a, 1] = gcy
+                    divr[a] = div
+                a2 = ax * ax + ay * ay + az * az
+                if not (a2 <= amax2):   # catches NaN
+                    amax2 = a2 if math.isfinite(a2) else math.inf
+                if not (tv_max <= tmax):
+                    tmax = tv_max if math.isfinite(tv_max) else math.inf
+            # solid items: fluid neighbours only
+            for item in range(max(bounds[c], n_fluid), bounds[c + 1]):
+                a = active[item - n_fluid]
+                xa, ya, za = point_xyz(pos[a], dim)
+                uxa, uya, uza = point_xyz(vel[a], dim)
+                wxa, wya, wza = point_xyz(vel_visc[a], dim)
+                pa_ = (xa, ya, za, uxa, uya, uza, wxa, wya, wza, rho[a], inv_rho[a], press[a])
+                sums = zero
+                visited = 0
+                nr = stencil_runs(xa, ya, za, st, cell_lo, cell_hi, run_shift)
+                for r in range(nr):
+                    f0 = fluid_start[cell_lo[r]]
+                    f1 = fluid_start[cell_hi[r]]
+                    visited += f1 - f0
+                    sums = neighbour_sums(False, True, flags, k, pa_, sums, f0, f1,
+                                          run_shift[r, 0], run_shift[r, 1], run_shift[r, 2],
+                                          pos, vel, vel_visc, rho, inv_rho, press, mass)
+                ax, ay, az, cont = sums[0], sums[1], sums[2], sums[3]
+                work[item] = visited
+                acc[a, 0] = ax
+                acc[a, iz] = az
+                if three_d:
+                    acc[a, 1] = ay
+                drho[a] = rho[a] * cont if kind[a] == WALL_DBC else 0.0
             chunk_max[c, 0] = amax2
             chunk_max[c, 1] = tmax
 
