@@ -23,6 +23,7 @@ PARAMS = {
     "T_end": (3.0, "end time in units of sqrt(L / 2g)"),
     "Z_compare": (3.0, "compare with the reference up to this front position Z"),
     "wall": ("mdbc", "wall model: dbc or mdbc"),
+    "wall_layers": (0, "wall particle layers; 0 = enough to cover 2h"),
     "viscosity": ("laminar+artificial", "viscosity model"),
     "alpha": (0.01, "artificial viscosity coefficient"),
     "nu": (1e-6, "kinematic viscosity (m^2/s)"),
@@ -47,7 +48,7 @@ def build(p):
               fluid=Fluid(rho0=1000.0, nu=p["nu"], c0=p["c0"] or None))
     s.add_fluid(Box((0, 0, 0), (L, w, p["aspect"] * L)))
     s.add_wall(Tank((0, 0, 0), (p["tank_length"] * L, w, p["tank_height"] * L)), name="tank",
-               model=p["wall"])
+               model=p["wall"], layers=p["wall_layers"] or None)
     s.viscosity = p["viscosity"]
     s.artificial_alpha = p["alpha"]
     s.diffusion = p["diffusion"]

@@ -1,6 +1,7 @@
 """Accuracy against cost: error against wall time (and particle count) for Poiseuille
 (Re = 1), the viscous film (Re = 1) and the dam break, one line per method variant
-(DBC / mDBC, coefh, shifting on/off, density diffusion on/off), each at several
+(DBC / mDBC, coefh, shifting on/off, density diffusion on/off, symplectic / Verlet
+integrator), each at several
 resolutions. Writes report/accuracy_vs_cost.csv, a PNG per case and marks the Pareto
 front (no other run is both cheaper and more accurate).
 
@@ -18,6 +19,7 @@ VARIANTS = {
     "coefh1.3": {"coefh": 1.3},
     "shift-toggled": {"shifting": None},   # the case's default, flipped
     "no-ddt": {"diffusion": "none"},
+    "verlet": {"integrator": "verlet"},    # one force evaluation per step (issue 6)
 }
 CASES = {
     # case, resolution key, levels (quick, full), error field, fixed settings, default shifting
