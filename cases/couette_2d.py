@@ -8,7 +8,7 @@ the layer-averaged profile at the final time and over the start-up.
 import os
 import sys
 
-from sphdem import Box, Fluid, Plane, Scene
+from sphdem import Box, Fluid, Plane, Scene, SceneError
 from sphdem.analytic import couette
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -28,6 +28,8 @@ PARAMS = {
     "c0": (0.0, "sound speed (m/s); 0 = choose from the scene"),
     "coefh": (1.0, "h = coefh sqrt(2) dp"),
     "frames": (10, "number of output frames"),
+    "top": ("moving", "top wall: moving (translates along the periodic x) or belt (its "
+                      "surface slides at V0, its particles stay in place)"),
 }
 
 
@@ -45,8 +47,11 @@ def build(p):
     s.add_fluid(Box((0, 0, 0), (lx, 0, L)))
     s.add_wall(Plane((0, 0, 0), (0, 0, 1), (0, 0, 0), (lx, 0, 0)), name="bottom",
                model=p["wall"])
+    if p["top"] not in ("moving", "belt"):
+        raise SceneError(f"top={p['top']!r}: use 'moving' or 'belt'")
+    motion = {("velocity" if p["top"] == "moving" else "surface_velocity"): (v0(p), 0, 0)}
     s.add_wall(Plane((0, 0, L), (0, 0, -1), (0, 0, L), (lx, 0, L)), name="top",
-               model=p["wall"], velocity=(v0(p), 0, 0))
+               model=p["wall"], **motion)
     s.length_scale = L
     s.shifting = p["shifting"]
     s.integrator = p["integrator"]

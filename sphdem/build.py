@@ -165,7 +165,9 @@ def build(scene):
 
     nu = fluid.nu if scene.viscosity in ("laminar", "laminar+artificial") else 0.0
     art = scene.artificial_alpha if scene.viscosity in ("artificial", "laminar+artificial") else 0.0
-    wall_vel = tuple(_wall_velocity_fn(w, dim) for w in scene.walls)
+    wall_vel = tuple(_wall_velocity_fn(w.velocity, w.velocity_at, dim) for w in scene.walls)
+    wall_surface = tuple(_wall_velocity_fn(w.surface_velocity, w.surface_velocity_at, dim)
+                         for w in scene.walls)
     params = StepParams(
         dim=dim, dp=dp, h=h, rho0=fluid.rho0, c0=c0, tait_b=b, gamma=fluid.gamma, nu=nu,
         gravity=gravity, body_force=body, domain_lo=dlo, domain_hi=dhi, periodic=periodic,
@@ -176,17 +178,19 @@ def build(scene):
         shifting=scene.shifting == "lind", shift_a=scene.shift_a, cfl=scene.cfl,
         integrator=scene.integrator, verlet_euler_every=scene.verlet_euler_every,
         visc_lambda=scene.visc_lambda, dt_viscous=scene.dt_viscous, dt_fixed=scene.dt_fixed,
-        density_band=scene.density_band, wall_velocity=wall_vel)
+        density_band=scene.density_band, wall_velocity=wall_vel,
+        wall_surface_velocity=wall_surface)
     info.update(n_fluid=n_f, n_wall=n_w, n_particles=n_f + n_w, h=h, dp=dp, dim=dim,
                 domain_lo=dlo.tolist(), domain_hi=dhi.tolist(),
                 wall_layers={w.name: wall_layers(scene, w) for w in scene.walls})
     return params, state, info
 
 
-def _wall_velocity_fn(wall, dim):
-    if wall.velocity is None:
+def _wall_velocity_fn(declared, at, dim):
+    """None for a wall without this velocity, else t -> (dim,) velocity."""
+    if declared is None:
         return None
-    return lambda t, w=wall: project(w.velocity_at(t), dim)
+    return lambda t: project(at(t), dim)
 
 
 def _extent_along(points, direction):
@@ -254,7 +258,7 @@ def choose_sound_speed(scene, fpos, gravity, body, periodic, wall_surface=None):
         candidates = {"gravity": math.sqrt(2.0 * gn * height)}
         if fluid.nu > 0:
             candidates["body_force"] = float(np.linalg.norm(drive)) * length ** 2 / (2.0 * fluid.nu)
-        speeds = [np.linalg.norm(w.velocity_at(t)) for w in scene.walls
+        speeds = [np.linalg.norm(w.velocity_at(t) + w.surface_velocity_at(t)) for w in scene.walls
                   for t in np.linspace(0.0, scene.t_end, 11)]
         candidates["walls"] = max(speeds, default=0.0)
         candidates["initial"] = max((np.linalg.norm(r.velocity) for r in scene.fluid_regions),

@@ -21,14 +21,17 @@ from .kinds import WALL_DBC
 
 
 @njit(cache=True, parallel=True)
-def set_solid_velocity(first, last, wall_id, wall_vel, vel, vel_visc):
-    """Particles first .. last - 1 take the velocity of their wall; DBC walls also see it in
-    viscosity (mDBC overwrites vel_visc of the walls it treats)."""
+def set_solid_velocity(first, last, wall_id, motion, surface, set_motion, vel, vel_visc):
+    """Solid particles first .. last - 1: vel = the motion of their wall (if set_motion),
+    vel_visc = the velocity of its surface (motion + sliding surface velocity), which DBC
+    walls show the viscous term (mDBC overwrites vel_visc of the walls it treats)."""
     dim = vel.shape[1]
     for i in prange(first, last):
+        w = wall_id[i]
         for k in range(dim):
-            vel[i, k] = wall_vel[wall_id[i], k]
-            vel_visc[i, k] = wall_vel[wall_id[i], k]
+            if set_motion:
+                vel[i, k] = motion[w, k]
+            vel_visc[i, k] = surface[w, k]
 
 
 @njit(cache=True, parallel=True)

@@ -46,15 +46,25 @@ class Wall:
     name: str
     model: str = "mdbc"
     slip: str = "noslip"
-    velocity: object = None   # None, a 3-vector, or a callable t -> 3-vector
+    velocity: object = None   # None, a 3-vector, or a callable t -> 3-vector: the wall moves
     layers: int | None = None  # None: enough layers to cover the kernel support 2h
+    # None, a 3-vector or a callable t -> 3-vector: the wall's surface slides tangentially
+    # at this velocity while its particles stay in place (conveyor belt, lid)
+    surface_velocity: object = None
 
     def velocity_at(self, t):
-        if self.velocity is None:
-            return np.zeros(3)
-        if callable(self.velocity):
-            return np.asarray(self.velocity(t), float)
-        return np.asarray(self.velocity, float)
+        return _vector_at(self.velocity, t)
+
+    def surface_velocity_at(self, t):
+        return _vector_at(self.surface_velocity, t)
+
+
+def _vector_at(v, t):
+    if v is None:
+        return np.zeros(3)
+    if callable(v):
+        return np.asarray(v(t), float)
+    return np.asarray(v, float)
 
 
 @dataclass
@@ -123,10 +133,15 @@ class Scene:
         self.fluid_regions.append(FluidRegion(shape, tuple(velocity)))
         return self
 
-    def add_wall(self, shape, name=None, model=None, slip="noslip", velocity=None, layers=None):
+    def add_wall(self, shape, name=None, model=None, slip="noslip", velocity=None, layers=None,
+                 surface_velocity=None):
+        """A wall of `shape`. `velocity` moves the wall (its particles move with it);
+        `surface_velocity` makes its surface slide while its particles stay in place (a
+        conveyor belt, a cavity lid), felt by the no-slip condition and the viscous term.
+        Each is a 3-vector or a callable t -> 3-vector."""
         name = name or f"wall{len(self.walls)}"
         self.walls.append(Wall(shape, name, model or models.DEFAULTS["wall"], slip, velocity,
-                               layers))
+                               layers, surface_velocity))
         return self
 
     def set_periodic(self, axis, lo, hi):

@@ -81,6 +81,7 @@ class StepParams:
     density_band: float = 0.3
     dt_collapse: float = 1e-3
     wall_velocity: tuple = ()   # one callable t -> (dim,) velocity (or None) per wall
+    wall_surface_velocity: tuple = ()   # the same for the sliding velocity of its surface
     integrator: str = "symplectic"
     verlet_euler_every: int = 40   # DualSPHysics's VerletSteps default
 
@@ -146,6 +147,7 @@ class Stepper:
         self.has_mdbc = bool(np.any(kind == WALL_MDBC))
         self.has_dbc = bool(np.any(kind == WALL_DBC))
         self.solids_move = any(f is not None for f in p.wall_velocity) and n_solid > 0
+        self.surfaces_slide = any(f is not None for f in p.wall_surface_velocity) and n_solid > 0
         self._solids_sorted = False
         self.rates_fresh = False
         self._pair = pair_pass(p.variant)
@@ -161,6 +163,9 @@ class Stepper:
         self.mach = {"max_mach": 0.0, "steps_over": 0, "first_time": None,
                      "max_particles_over": 0, "consecutive": 0}
         self.timings = {"neighbours": 0.0, "interaction": 0.0, "integration": 0.0}
+        self._surface_table = np.zeros((self.n_walls, dim))
+        if self.surfaces_slide and not self.solids_move:
+            self._set_solid_velocity(state.time)   # DBC walls show it from the start
 
     def state_replaced(self):
         """Call after the state's arrays were replaced (restart): re-sort everything."""
@@ -210,18 +215,22 @@ class Stepper:
             self.drho[nf:] = 0.0
         self.rates_fresh = False
 
-    def wall_velocities(self, t):
-        dim = self.p.dim
-        table = np.zeros((self.n_walls, dim))
-        for i, f in enumerate(self.p.wall_velocity):
+    def wall_velocities(self, t, functions=None):
+        """(n_walls, dim) table of the walls' motion at t (or of `functions`)."""
+        table = np.zeros((self.n_walls, self.p.dim))
+        for i, f in enumerate(self.p.wall_velocity if functions is None else functions):
             if f is not None:
                 table[i] = f(t)
         return table
 
     def _set_solid_velocity(self, t):
+        """Wall particles take their wall's motion; the surface table (motion + sliding
+        velocity) is what DBC walls show the viscous term and mDBC's no-slip uses."""
         a = self.state.arrays
-        ig.set_solid_velocity(self.n_fluid, self.state.n, a["wall_id"], self.wall_velocities(t),
-                              a["vel"], a["vel_visc"])
+        motion = self.wall_velocities(t)
+        self._surface_table = motion + self.wall_velocities(t, self.p.wall_surface_velocity)
+        ig.set_solid_velocity(self.n_fluid, self.state.n, a["wall_id"], motion,
+                              self._surface_table, self.solids_move, a["vel"], a["vel_visc"])
 
     def rates(self, t):
         """Everything the right-hand side needs at time t, then the pair pass."""
@@ -229,11 +238,11 @@ class Stepper:
         p = self.p
         g = self.grid
         nf = self.n_fluid
-        if self.solids_move:
+        if self.solids_move or self.surfaces_slide:
             self._set_solid_velocity(t)
         if self.n_active_mdbc:
             self._mdbc(a["pos"], a["vel"], a["vel_visc"], a["rho"], a["mass"], a["normal"],
-                       a["noslip"], self.active_mdbc, self._chunks(self.n_active_mdbc),
+                       a["noslip"], a["wall_id"], self._surface_table, self.active_mdbc, self._chunks(self.n_active_mdbc),
                        self.fluid_start, g.stencil, g.lo, g.hi, g.periodic, p.h, p.rho0)
         pressure_pass(a["rho"], p.rho0, p.tait_b, p.gamma, nf, self.active, self.n_active,
                       self.press, self.inv_rho)
@@ -357,6 +366,8 @@ class Stepper:
         st.step += 1
         self.last_dt = dt
         self.check(fb)
+        if self.solids_move:
+            self._check_walls_in_domain()
 
     def _check_half_step(self, half_disp):
         p = self.p
@@ -388,6 +399,22 @@ class Stepper:
             nbad = int(np.count_nonzero(flagged == worst))
             self._fail(f"{nbad} fluid particle(s) with {what}", codes[worst], self._mask(worst))
         self._track_mach(fast)
+
+    def _check_walls_in_domain(self):
+        """A moving wall that leaves the domain would be clamped into the edge cells of
+        the grid and lose its neighbours: stop and say which wall."""
+        a = self.state.arrays
+        p = self.p
+        solid = a["pos"][self.n_fluid:]
+        out = np.any(((solid < p.domain_lo) | (solid > p.domain_hi)) & ~p.periodic, axis=1)
+        if out.any():
+            wall = int(a["wall_id"][self.n_fluid:][out][0])
+            mask = np.zeros(self.state.n, dtype=bool)
+            mask[self.n_fluid:] = out
+            self._fail(f"moving wall {wall} left the domain ({int(out.sum())} of its particles "
+                       f"are outside it); enlarge scene.domain, or give the wall a "
+                       f"surface_velocity instead if its surface should slide in place",
+                       "wall_left_domain", mask)
 
     def _mask(self, code):
         mask = np.zeros(self.state.n, dtype=bool)

@@ -16,6 +16,8 @@ from sphdem.state import new_state
 from sphdem.stepper import StepParams, Stepper
 
 RHO0, C0, GAMMA = 1000.0, 20.0, 7.0
+MOTION = np.array([0.02, 0.0, -0.01])    # the walls move (x, then z in 2D) ...
+SLIDE = np.array([0.01, 0.03, 0.0])      # ... and their surface slides besides
 TOL = 1e-12
 
 
@@ -44,7 +46,6 @@ def random_scene(dim, periodic, wall_kind, seed):
     normal[nf + len(floor):, -1] = 2.0 * dp
     vel = rng.normal(0.0, 0.05, (n, dim))
     vel[nf:] = 0.0
-    vel[nf:, 0] = 0.02                         # a wall velocity along x
     rho = RHO0 * (1.0 + rng.uniform(-0.01, 0.01, n))
     rho[nf:] = np.maximum(rho[nf:], RHO0)
     kind = np.concatenate([np.full(nf, FLUID, np.int8), np.full(len(walls), wall_kind, np.int8)])
@@ -66,9 +67,9 @@ def min_image(d, lo, hi, periodic):
     return d - np.where(periodic, np.round(d / length) * length, 0.0)
 
 
-def brute_mdbc(a, nf, dp, h, lo, hi, periodic, active):
+def brute_mdbc(a, nf, dp, h, lo, hi, periodic, active, v_surface):
     """rho and vel_visc of the active mDBC particles (English et al. 2022 first-order
-    system, Shepard fallback, rho >= rho0, no-slip 2 v_wall - v_ghost)."""
+    system, Shepard fallback, rho >= rho0, no-slip 2 v_surface - v_ghost)."""
     dim = a["pos"].shape[1]
     alpha = 7 / (4 * math.pi * h * h) if dim == 2 else 21 / (16 * math.pi * h ** 3)
     rho = a["rho"].copy()
@@ -106,7 +107,7 @@ def brute_mdbc(a, nf, dp, h, lo, hi, periodic, active):
         else:
             rb, vg = shep[0], shep[1:]
         rho[b] = max(rb, RHO0)
-        vv[b] = 2 * a["vel"][b] - vg
+        vv[b] = 2 * v_surface - vg
     return rho, vv
 
 
@@ -190,12 +191,17 @@ def test_pair_and_mdbc_passes_match_brute_force(dim, periodic, wall_kind, visc, 
                    domain_lo=lo, domain_hi=hi, periodic=per, art_alpha=visc[1],
                    delta_phi=0.0 if diffusion == "none" else 0.1,
                    hydrostatic_ddt=diffusion == "fourtakas", ddt_gravity=gravity * 0.9,
-                   shifting=shifting, wall_velocity=(None,))
+                   shifting=shifting, wall_velocity=(lambda t: MOTION[:dim],),
+                   wall_surface_velocity=(lambda t: SLIDE[:dim],))
     assert p.variant.diffusion == diffusion
     stepper = Stepper(p, state)
     stepper.sort()
     a = {k: v.copy() for k, v in state.arrays.items()}      # inputs, in the sorted order
     nf = stepper.n_fluid
+    # the walls' velocity (continuity) and their surface's (viscous term, no-slip)
+    a["vel"][nf:] = MOTION[:dim]
+    v_surface = MOTION[:dim] + SLIDE[:dim]
+    a["vel_visc"][nf:] = v_surface
     # the brute-force set of solids in reach: a fluid particle within 2.1 h
     solid_idx = np.arange(nf, state.n)
     d = np.stack([np.linalg.norm(min_image(a["pos"][s] - a["pos"][:nf], lo, hi, per), axis=1).min()
@@ -206,7 +212,7 @@ def test_pair_and_mdbc_passes_match_brute_force(dim, periodic, wall_kind, visc, 
     stepper.rates(0.0)
     got = state.arrays
     if wall_kind == WALL_MDBC:
-        rho_ref, vv_ref = brute_mdbc(a, nf, dp, h, lo, hi, per, active)
+        rho_ref, vv_ref = brute_mdbc(a, nf, dp, h, lo, hi, per, active, v_surface)
         np.testing.assert_allclose(got["rho"], rho_ref, rtol=0, atol=TOL * RHO0)
         np.testing.assert_allclose(got["vel_visc"][active], vv_ref[active], rtol=0,
                                    atol=TOL * np.abs(vv_ref[active]).max())

@@ -69,8 +69,9 @@ def momentum_pair(laminar, artificial, mb, pa, pb, rhoa, rhob, inv_rhoa, inv_rho
         mf_sum = mb * fab / (rhoa + rhob)
         if laminar:
             vf = 4.0 * nu * r2 * mf_sum / (r2 + eta2_v)
-        if artificial and wdotr < 0.0:
-            pf += 2.0 * art_c * wdotr * inv_r2e * mf_sum
+        if artificial:
+            # approaching pairs only; min() rather than a branch the splash mispredicts
+            pf += 2.0 * art_c * min(wdotr, 0.0) * inv_r2e * mf_sum
     return pf, vf
 
 
@@ -132,8 +133,7 @@ def neighbour_sums(a_fluid, b_fluid, flags, k, pa_, sums, b0, b1, sx, sy, sz,
                 gcz += volb * fab * rz
                 div -= volb * fab * r2
             tv = abs(h * vdotr * inv_r2e)
-            if tv > tv_max:
-                tv_max = tv
+            tv_max = max(tv_max, tv)
             if ddt and b_fluid:
                 rho_h = 0.0
                 if hydrostatic:

@@ -11,7 +11,8 @@ is solved for f = rho (left side sum_j m_j [W ; grad W]), and rho_b = rho_g + gr
 fluid near the ghost rho_b = rho0. rho_b >= rho0 keeps walls repulsive only.
 
 The viscous velocity of b (`vel_visc`) is, with v_g the velocity at the ghost and v_wall
-the wall's own velocity (`vel[b]`):
+the velocity of the wall's surface (its motion plus any sliding surface velocity: a
+conveyor belt slides while its particles stay in place):
   no-slip:   2 v_wall - v_g
   free-slip: tangential part of v_g plus the normal part of v_wall.
 v_g comes from the same first-order corrected system as the density (METHOD.md asks for
@@ -73,10 +74,12 @@ def mdbc_pass(dim):
     nsys = dim + 1
 
     @njit(cache=True, parallel=True)
-    def mdbc_kernel(pos, vel, vel_visc, rho, mass, normal, noslip, items, bounds,
-                    fluid_start, st, grid_lo, grid_hi, periodic, h, rho0):
+    def mdbc_kernel(pos, vel, vel_visc, rho, mass, normal, noslip, wall_id, wall_surface,
+                    items, bounds, fluid_start, st, grid_lo, grid_hi, periodic, h, rho0):
         """Update rho and vel_visc of the mDBC wall particles items[0 : bounds[-1]] from
-        their ghost nodes; chunk c (one per thread) takes bounds[c] .. bounds[c+1] - 1."""
+        their ghost nodes; chunk c (one per thread) takes bounds[c] .. bounds[c+1] - 1.
+        wall_surface[w] is the velocity of wall w's surface (its motion plus any sliding
+        surface velocity, e.g. a conveyor belt)."""
         alpha = wendland_alpha(h, dim)
         cut2 = 4.0 * h * h
         for c in prange(bounds.size - 1):
@@ -85,14 +88,15 @@ def mdbc_pass(dim):
             for k in range(bounds[c], bounds[c + 1]):
                 b = items[k]
                 _mdbc_one(b, dim, nsys, pos, vel, vel_visc, rho, mass, normal, noslip,
-                          fluid_start, st, grid_lo, grid_hi, periodic, h, rho0, alpha, cut2,
+                          wall_surface[wall_id[b]], fluid_start, st, grid_lo, grid_hi, periodic, h, rho0, alpha, cut2,
                           cell_lo, cell_hi, run_shift, m)
 
     return mdbc_kernel
 
 
 @njit(cache=True, inline="always")
-def _mdbc_one(b, dim, nsys, pos, vel, vel_visc, rho, mass, normal, noslip, fluid_start, st,
+def _mdbc_one(b, dim, nsys, pos, vel, vel_visc, rho, mass, normal, noslip, v_wall, fluid_start,
+              st,
               grid_lo, grid_hi, periodic, h, rho0, alpha, cut2, cell_lo, cell_hi,
               run_shift, m):
     """mDBC density and viscous velocity of wall particle b (inlined in the pass)."""
@@ -264,9 +268,9 @@ def _mdbc_one(b, dim, nsys, pos, vel, vel_visc, rho, mass, normal, noslip, fluid
         rho_b = rho0
     rho[b] = rho_b
     # viscous velocity of the wall particle
-    vw0 = vel[b, 0]
-    vw1 = vel[b, 1]
-    vw2 = vel[b, 2] if dim == 3 else 0.0
+    vw0 = v_wall[0]
+    vw1 = v_wall[1]
+    vw2 = v_wall[2] if dim == 3 else 0.0
     if noslip[b]:
         vel_visc[b, 0] = 2.0 * vw0 - vg0
         vel_visc[b, 1] = 2.0 * vw1 - vg1
