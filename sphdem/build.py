@@ -13,6 +13,9 @@ from .state import new_state
 from .stepper import StepParams
 
 DELTA = 0.01  # allowed relative density variation in Morris et al. (1997) c0 criteria
+# default shifting coefficient A per model: Lind et al. (2012) 0.5 in dr = -A h^2/2 grad C;
+# Skillen et al. (2013) 2 in dr = -A h |u| dt grad C (the value DualSPHysics uses)
+SHIFT_A = {"lind": 0.5, "skillen": 2.0}
 
 
 def _periodic_columns(scene):
@@ -175,7 +178,9 @@ def build(scene):
         ddt_gravity=np.where(periodic, 0.0, gravity),
         delta_phi=0.0 if scene.diffusion == "none" else scene.delta_phi,
         hydrostatic_ddt=scene.diffusion == "fourtakas",
-        shifting=scene.shifting == "lind", shift_a=scene.shift_a, cfl=scene.cfl,
+        shifting=scene.shifting != "none", shift_model=scene.shifting,
+        shift_a=scene.shift_a if scene.shift_a is not None else SHIFT_A.get(scene.shifting, 0.0),
+        cfl=scene.cfl,
         integrator=scene.integrator, verlet_euler_every=scene.verlet_euler_every,
         visc_lambda=scene.visc_lambda, dt_viscous=scene.dt_viscous, dt_fixed=scene.dt_fixed,
         density_band=scene.density_band, wall_velocity=wall_vel,

@@ -184,6 +184,29 @@ def apply_shifting(pos, gradc, divr, coef, surface_div, max_shift, bounds):
 
 
 @njit(cache=True, parallel=True)
+def apply_shifting_velocity(pos, vel, gradc, divr, coef, surface_div, max_shift, bounds):
+    """Skillen et al. (2013), time-consistent: dr = -coef |u| grad C, coef = A h dt, so the
+    shift per unit time scales with the flow speed, not with c0/h as the Lind form does;
+    the same cap and free-surface treatment as `apply_shifting`."""
+    dim = pos.shape[1]
+    for c in prange(bounds.size - 1):
+        for i in range(bounds[c], bounds[c + 1]):
+            if divr[i] < surface_div:
+                continue
+            speed2 = 0.0
+            for k in range(dim):
+                speed2 += vel[i, k] * vel[i, k]
+            scale = coef * math.sqrt(speed2)
+            for k in range(dim):
+                d = -scale * gradc[i, k]
+                if d > max_shift:
+                    d = max_shift
+                elif d < -max_shift:
+                    d = -max_shift
+                pos[i, k] += d
+
+
+@njit(cache=True, parallel=True)
 def wrap_periodic(pos, first, last, lo, hi, periodic):
     dim = pos.shape[1]
     for i in prange(first, last):

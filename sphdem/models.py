@@ -32,6 +32,9 @@ REGISTRY = {
     "shifting": {
         "lind": Model("lind", "Fickian shifting dr = -A h^2/2 grad C, surface particles "
                       "left unshifted", "Lind et al. 2012 JCP 231:1499"),
+        "skillen": Model("skillen", "time-consistent shifting dr = -A h |u| dt grad C "
+                         "(A = 2), surface particles left unshifted",
+                         "Skillen et al. 2013 CMAME 265:163"),
         "none": Model("none", "no shifting", "-"),
     },
     "integrator": {

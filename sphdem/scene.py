@@ -115,7 +115,7 @@ class Scene:
         self.artificial_alpha = 0.01    # used by the 'artificial' viscosity models
         self.delta_phi = 0.1            # density diffusion coefficient (Fourtakas et al. 2019)
         self.eta2_viscous = 1e-4        # eta^2 / h^2 of the laminar term (0.01 in the paper: -2 % bias)
-        self.shift_a = 0.5              # Lind et al. (2012) shifting coefficient A
+        self.shift_a = None             # shifting coefficient A; None: the model's (lind 0.5, skillen 2)
         self.cfl = 0.2                  # C_CFL (supplement S.3)
         self.visc_lambda = 1.0          # lambda of dt3 (supplement S.4)
         self.dt_viscous = True          # use the physical-viscosity criterion dt3

@@ -74,6 +74,7 @@ class StepParams:
     hydrostatic_ddt: bool = True
     shifting: bool = False
     shift_a: float = 0.5
+    shift_model: str = "lind"   # "lind" (Lind et al. 2012) or "skillen" (Skillen et al. 2013)
     cfl: float = 0.2
     visc_lambda: float = 1.0
     dt_viscous: bool = True
@@ -357,8 +358,13 @@ class Stepper:
         a = st.arrays
         p = self.p
         if p.shifting:
-            ig.apply_shifting(a["pos"], self.gradc, self.divr, 0.5 * p.shift_a * p.h * p.h,
-                              self._surface_div(), 0.1 * p.dp, fb)
+            if p.shift_model == "skillen":
+                ig.apply_shifting_velocity(a["pos"], a["vel"], self.gradc, self.divr,
+                                           p.shift_a * p.h * dt, self._surface_div(),
+                                           0.1 * p.dp, fb)
+            else:
+                ig.apply_shifting(a["pos"], self.gradc, self.divr, 0.5 * p.shift_a * p.h * p.h,
+                                  self._surface_div(), 0.1 * p.dp, fb)
         if self.grid.periodic.any():
             last = st.n if self.solids_move else self.n_fluid
             ig.wrap_periodic(a["pos"], 0, last, self.grid.lo, self.grid.hi, self.grid.periodic)

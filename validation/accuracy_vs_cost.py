@@ -20,6 +20,7 @@ VARIANTS = {
     "shift-toggled": {"shifting": None},   # the case's default, flipped
     "no-ddt": {"diffusion": "none"},
     "verlet": {"integrator": "verlet"},    # one force evaluation per step (issue 6)
+    "skillen": {"shifting": "skillen"},    # time-consistent shifting (issue 7)
 }
 CASES = {
     # case, resolution key, levels (quick, full), error field, fixed settings, default shifting
