@@ -24,6 +24,7 @@ PARAMS = {
     "wall": ("mdbc", "wall model: dbc or mdbc"),
     "shifting": ("none", "shifting model"),
     "integrator": ("symplectic", "time integration scheme: symplectic or verlet"),
+    "viscosity": ("laminar", "viscosity model: laminar or laminar_renormalised"),
     "diffusion": ("fourtakas", "density diffusion model"),
     "c0": (0.0, "sound speed (m/s); 0 = choose from the scene"),
     "coefh": (1.0, "h = coefh sqrt(2) dp"),
@@ -55,6 +56,7 @@ def build(p):
     s.length_scale = L
     s.shifting = p["shifting"]
     s.integrator = p["integrator"]
+    s.viscosity = p["viscosity"]
     s.diffusion = p["diffusion"]
     s.t_end = p["t_visc"] * L * L / nu
     s.output_interval = s.t_end / p["frames"]

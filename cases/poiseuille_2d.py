@@ -24,6 +24,7 @@ PARAMS = {
     "wall_layers": (0, "wall particle layers; 0 = enough to cover 2h"),
     "shifting": ("none", "shifting model"),
     "integrator": ("symplectic", "time integration scheme: symplectic or verlet"),
+    "viscosity": ("laminar", "viscosity model: laminar or laminar_renormalised"),
     "diffusion": ("fourtakas", "density diffusion model"),
     "dt_viscous": (True, "use the viscous time-step criterion dt3"),
     "c0": (0.0, "sound speed (m/s); 0 = choose from the scene"),
@@ -61,6 +62,7 @@ def build(p):
     s.length_scale = L
     s.shifting = p["shifting"]
     s.integrator = p["integrator"]
+    s.viscosity = p["viscosity"]
     s.diffusion = p["diffusion"]
     s.dt_viscous = p["dt_viscous"]
     s.t_end = p["t_visc"] * L * L / nu

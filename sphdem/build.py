@@ -166,7 +166,8 @@ def build(scene):
     noslip = np.concatenate([np.zeros(n_f, np.uint8), wslip])
     state = new_state(pos, vel, rho, mass, kind, wall_id, normal, noslip)
 
-    nu = fluid.nu if scene.viscosity in ("laminar", "laminar+artificial") else 0.0
+    nu = fluid.nu if scene.viscosity in ("laminar", "laminar+artificial",
+                                         "laminar_renormalised") else 0.0
     art = scene.artificial_alpha if scene.viscosity in ("artificial", "laminar+artificial") else 0.0
     wall_vel = tuple(_wall_velocity_fn(w.velocity, w.velocity_at, dim) for w in scene.walls)
     wall_surface = tuple(_wall_velocity_fn(w.surface_velocity, w.surface_velocity_at, dim)
@@ -175,19 +176,37 @@ def build(scene):
         dim=dim, dp=dp, h=h, rho0=fluid.rho0, c0=c0, tait_b=b, gamma=fluid.gamma, nu=nu,
         gravity=gravity, body_force=body, domain_lo=dlo, domain_hi=dhi, periodic=periodic,
         art_alpha=art, eta2_visc=scene.eta2_viscous,
-        ddt_gravity=np.where(periodic, 0.0, gravity),
+        ddt_gravity=(np.where(periodic, 0.0, gravity) if scene.hydrostatic_gravity is None
+                     else project(scene.hydrostatic_gravity, dim)),
         delta_phi=0.0 if scene.diffusion == "none" else scene.delta_phi,
         hydrostatic_ddt=scene.diffusion == "fourtakas",
         shifting=scene.shifting != "none", shift_model=scene.shifting,
         shift_a=scene.shift_a if scene.shift_a is not None else SHIFT_A.get(scene.shifting, 0.0),
         cfl=scene.cfl,
         integrator=scene.integrator, verlet_euler_every=scene.verlet_euler_every,
+        renormalised_laplacian=scene.viscosity == "laminar_renormalised",
         visc_lambda=scene.visc_lambda, dt_viscous=scene.dt_viscous, dt_fixed=scene.dt_fixed,
         density_band=scene.density_band, wall_velocity=wall_vel,
         wall_surface_velocity=wall_surface)
     info.update(n_fluid=n_f, n_wall=n_w, n_particles=n_f + n_w, h=h, dp=dp, dim=dim,
                 domain_lo=dlo.tolist(), domain_hi=dhi.tolist(),
                 wall_layers={w.name: wall_layers(scene, w) for w in scene.walls})
+    # resolution: particles across the fluid's thinnest non-periodic extent (periodic
+    # axes have no edge to resolve; all axes where every one is periodic)
+    MIN_PARTICLES_ACROSS = 10
+    names = ("x", "z") if dim == 2 else ("x", "y", "z")
+    across = np.round((fpos.max(axis=0) - fpos.min(axis=0)) / dp).astype(int) + 1
+    cols = [k for k in range(dim) if not periodic[k]] or list(range(dim))
+    thin = min(cols, key=lambda k: across[k])
+    n_across = int(across[thin])
+    info["warnings"] = []
+    if n_across < MIN_PARTICLES_ACROSS:
+        info["warnings"].append(
+            f"the fluid is only {n_across} particles across along {names[thin]} "
+            f"({n_across * dp:.4g} m at dp = {dp:.4g} m), under {MIN_PARTICLES_ACROSS}: "
+            f"the figures of merit are then resolution-limited, not converged; refine dp "
+            f"(dp <= {n_across * dp / MIN_PARTICLES_ACROSS:.3g} m for "
+            f"{MIN_PARTICLES_ACROSS} particles across)")
     return params, state, info
 
 

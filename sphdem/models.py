@@ -21,6 +21,12 @@ REGISTRY = {
                             "Monaghan 1992 ARAA 30:543"),
         "laminar+artificial": Model("laminar+artificial", "both terms added",
                                     "Morris et al. 1997; Monaghan 1992"),
+        "laminar_renormalised": Model("laminar_renormalised", "laminar term scaled per "
+                                      "particle by dim / div r: exact for quadratic fields "
+                                      "on a lattice (the trace of the second-derivative "
+                                      "correction); plain where the support is truncated",
+                                      "Morris et al. 1997; Fatehi & Manzari 2011 "
+                                      "Comput. Math. Appl. 61:482"),
     },
     "diffusion": {
         "fourtakas": Model("fourtakas", "density diffusion minus its hydrostatic part "

@@ -6,7 +6,13 @@ The summary of every run holds n_particles, n_steps, t_end, wall_seconds and
 particle_steps_per_second (particles x steps / seconds of stepping, the first step, which
 includes JIT compilation or cache loading, excluded), so any run is also a measurement.
 If the case's evaluate() raises, the summary is still written (status 'evaluate_failed',
-evaluate_error) and EvaluateFailed is raised from the case's exception.
+evaluate_error) and EvaluateFailed is raised from the case's exception. The summary's
+`warnings` (human-readable strings: the build's, e.g. too coarse a fluid, and fluid faster
+than 0.25 c0) and `mach` (stepper.mach) say what a completed run's figures can be trusted
+for; an unstable run still writes its probe samples up to the failure.
+
+Every frame also refreshes frames.xdmf, the index through which ParaView opens the HDF5
+frames as one time series.
 """
 import json
 import math
@@ -25,7 +31,8 @@ from .output import write_json
 from .output.hdf5 import read_checkpoint, write_checkpoint, write_frame
 from .output.probes import ProbeSet
 from .output.vtk import to_xyz, write_pvd, write_vtp
-from .stepper import SimulationUnstable, Stepper
+from .output.xdmf import entries_from_frames, write_xdmf
+from .stepper import MACH_WARN, SimulationUnstable, Stepper
 
 
 class EvaluateFailed(RuntimeError):
@@ -108,6 +115,7 @@ class Simulation:
         self.probes = ProbeSet(scene, self.stepper)
         self.frame = 0
         self.pvd = {"fluid": [], "walls": []}
+        self.xdmf = []   # (time, frame file relative to out) for frames.xdmf
         self.limiters = Counter()
         self.summary = {}
         self.figures_of_merit = []   # the keys evaluate() added to the summary
@@ -145,10 +153,15 @@ class Simulation:
                           fields)
                 self.pvd[part].append((st.time, name))
                 write_pvd(os.path.join(vtk_dir, f"{part}.pvd"), self.pvd[part])
-        write_frame(os.path.join(frames, f"frame_{self.frame:05d}.h5"), st.time, st.step,
-                    {"pos": a["pos"], "vel": a["vel"], "rho": a["rho"], "pressure": press,
-                     "kind": a["kind"], "id": a["pid"], "wall_id": a["wall_id"]},
-                    {"dim": self.params.dim, "dp": self.params.dp})
+        p = self.params
+        name = os.path.join("frames", f"frame_{self.frame:05d}.h5")
+        layout = write_frame(os.path.join(self.out, name), st.time, st.step,
+                             {"pos": a["pos"], "vel": a["vel"], "rho": a["rho"],
+                              "pressure": press, "kind": a["kind"], "id": a["pid"],
+                              "wall_id": a["wall_id"]},
+                             {"dim": p.dim, "dp": p.dp, "h": p.h, "c0": p.c0, "rho0": p.rho0})
+        self.xdmf.append((st.time, name))
+        write_xdmf(os.path.join(self.out, "frames.xdmf"), self.xdmf, layout)
         self.probes.write(os.path.join(self.out, "probes"))
         self.frame += 1
         if self.checkpoint:
@@ -156,7 +169,8 @@ class Simulation:
 
     def _bookkeeping(self):
         return {"case": self.case_name, "case_params": self.case_params, "frame": self.frame,
-                "pvd": self.pvd, "limiters": dict(self.limiters),
+                "pvd": self.pvd, "xdmf": self.xdmf, "mach": dict(self.stepper.mach),
+                "limiters": dict(self.limiters),
                 "probes": {k: v["rows"] for k, v in self.probes.series.items()},
                 "next_probe": self.next_probe, "next_frame": self.next_frame,
                 "n_particles": self.stepper.state.n}
@@ -194,6 +208,10 @@ class Simulation:
         st.time, st.step = t, step
         self.frame = book["frame"]
         self.pvd = {k: [tuple(e) for e in v] for k, v in book["pvd"].items()}
+        # a checkpoint older than frames.xdmf: index the frames its folder holds
+        xdmf = book.get("xdmf")
+        self.xdmf = ([tuple(e) for e in xdmf] if xdmf is not None
+                     else entries_from_frames(directory, book["frame"]))
         if self.out is not None:
             # entries are relative to the .pvd's folder: re-point the earlier frames, which
             # stay in the restart folder, from the folder this run writes its .pvd to
@@ -202,6 +220,13 @@ class Simulation:
                 self.pvd = {part: [(frame_time, os.path.relpath(os.path.join(src, name), dst))
                                    for frame_time, name in entries]
                             for part, entries in self.pvd.items()}
+            if os.path.abspath(directory) != os.path.abspath(self.out):
+                self.xdmf = [(frame_time, os.path.relpath(os.path.join(directory, name),
+                                                          self.out))
+                             for frame_time, name in self.xdmf]
+        # the Mach record (and its run of consecutive steps, which can stop the run)
+        # continues as in the uninterrupted run
+        self.stepper.mach.update(book.get("mach", {}))
         self.limiters = Counter(book["limiters"])
         for k, rows in book["probes"].items():
             if k in self.probes.series:
@@ -236,11 +261,16 @@ class Simulation:
         status, diagnosis, error = "completed", None, None
         try:
             while st.time < sc.t_end * (1 - 1e-12):
-                t_before = st.time
                 s0 = time.perf_counter()
                 self.stepper.step()
                 if first_step is None:
                     first_step = time.perf_counter() - s0
+                    rate_from = (time.perf_counter(), st.step)
+                    if bar is not None:
+                        # the first step is JIT compilation (or cache loading): keep it
+                        # out of the bar's clock, or its ETA would read hours
+                        bar.unpause()
+                        bar.set_postfix_str(self._postfix(rate_from), refresh=False)
                 self.limiters[self.stepper.limiter] += 1
                 if st.time >= self.next_probe:
                     self.probes.sample()
@@ -251,17 +281,20 @@ class Simulation:
                         math.floor(st.time / sc.output_interval + 1e-9) + 1)
                     self.write_frame()
                 if bar is not None:
-                    bar.update(st.time - t_before)
                     if st.step % 20 == 0:
-                        el = time.perf_counter() - start
-                        bar.set_postfix_str(f"steps/s {(st.step - steps0) / el:.0f} "
-                                            f"dt {self.stepper.last_dt:.2e} ({self.stepper.limiter})")
+                        bar.set_postfix_str(self._postfix(rate_from), refresh=False)
+                    _advance(bar, st.time)
         except SimulationUnstable as exc:
             status, diagnosis, error = "unstable", exc.diagnosis, exc
             diagnosis["message"] = str(exc)
             diagnosis["last_good_frame"] = self.frame - 1
+            if self.out:
+                # the samples since the last frame show the run up to the failure
+                self.probes.write(os.path.join(self.out, "probes"))
         finally:
             if bar is not None:
+                if first_step is not None:
+                    bar.set_postfix_str(self._postfix(rate_from), refresh=False)
                 bar.close()
         wall = time.perf_counter() - start
         nsteps = st.step - steps0
@@ -274,6 +307,8 @@ class Simulation:
             "particle_steps_per_second": st.n * (nsteps - 1) / timed if nsteps > 1 and timed > 0 else None,
             "timings": dict(self.stepper.timings), "dt_limiters": dict(self.limiters),
             "build": self.info, "frames": self.frame,
+            "mach": {k: v for k, v in self.stepper.mach.items() if k != "consecutive"},
+            "warnings": list(self.info.get("warnings", [])) + self._mach_warnings(),
         }
         evaluate_error = None
         if diagnosis is not None:
@@ -302,13 +337,49 @@ class Simulation:
                 f"evaluate() in the case file") from evaluate_error
         return self.summary
 
+    def _mach_warnings(self):
+        m = self.stepper.mach
+        if not m["steps_over"]:
+            return []
+        return [f"{m['steps_over']} steps had fluid faster than {MACH_WARN:g} c0 "
+                f"({MACH_WARN * self.params.c0:.4g} m/s), at most {m['max_particles_over']} "
+                f"particles, max Mach {m['max_mach']:.2f}, first at t = {m['first_time']:.6g} s: "
+                f"a splash or jet; results there are weakly compressible only approximately "
+                f"(raise fluid.c0 where that flow matters)"]
+
+    def _postfix(self, rate_from):
+        """Steps/s since rate_from = (perf_counter, step) after the first (JIT) step, dt
+        and its limiter, and fluid faster than MACH_WARN c0 if any step had some."""
+        st = self.stepper.state
+        el = time.perf_counter() - rate_from[0]
+        text = f"steps/s {(st.step - rate_from[1]) / el:.0f} " if st.step > rate_from[1] else ""
+        text += f"dt {self.stepper.last_dt:.2e} ({self.stepper.limiter})"
+        m = self.stepper.mach
+        if m["steps_over"] > 0:
+            text += f" Mach>{MACH_WARN:g}: {m['max_particles_over']} particles"
+        return text
+
     def _bar(self, t0):
         if not self.progress:
             return None
         from tqdm import tqdm
-        return tqdm(total=self.scene.t_end, initial=t0, unit="s(sim)", desc=self.case_name,
-                    bar_format="{desc}: {percentage:3.0f}%|{bar}| t={n:.4g}/{total:.4g} s "
-                               "[{elapsed}<{remaining}] {postfix}")
+        bar = tqdm(total=self.scene.t_end, initial=min(t0, self.scene.t_end), unit="s(sim)",
+                   desc=self.case_name,
+                   bar_format="{desc}: {percentage:3.0f}%|{bar}| t={n:.4g}/{total:.4g} s "
+                              "[{elapsed}<{remaining}] {postfix}")
+        bar.set_postfix_str("first step: compiling or loading the JIT cache")
+        return bar
+
+
+def _advance(bar, t):
+    """Move the bar to simulated time t, never past its total (tqdm warns when n > total,
+    which a sum of time steps overshooting t_end by rounding would give)."""
+    done = min(t, bar.total)
+    if done >= bar.total:
+        bar.n = bar.total
+        bar.refresh()
+    else:
+        bar.update(done - bar.n)
 
 
 def run_case(module, sets=None, out=None, restart=None, progress=True, base_params=None,

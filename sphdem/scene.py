@@ -92,6 +92,16 @@ class Scene:
     must hold every fluid particle and every wall particle (wall particles reach
     layers x dp >= 2h behind the wall surface), else build() raises SceneError. Along
     a periodic axis the domain is the periodic range, whatever `domain` says.
+
+    `hydrostatic_gravity`: the gravity whose hydrostatic pressure P^H_ab = rho0 g . r_ab
+    the Fourtakas density diffusion removes (METHOD.md section 5). None (the default):
+    gravity without its periodic components, right for a tank and for a periodic film. A
+    3-vector is used as given (also along periodic axes). For a thin flow on a bed inclined
+    by theta that is not periodic (a surge, a film between end walls) the hydrostatic
+    pressure follows the local depth normal to the bed: give the bed-normal component of
+    gravity, g cos(theta) along -n_bed (gravity minus its component along the bed), e.g.
+    with `set_hydrostatic_normal_to(n_bed)`; with full gravity the term diffuses density
+    along the slope in proportion to g sin(theta) (cases/slope_film_2d.py measures it).
     """
 
     def __init__(self, dim, dp, coefh=1.0, gravity=(0.0, 0.0, -9.81), fluid=None,
@@ -114,6 +124,9 @@ class Scene:
         self.verlet_euler_every = 40    # Verlet: an Euler step every this many steps
         self.artificial_alpha = 0.01    # used by the 'artificial' viscosity models
         self.delta_phi = 0.1            # density diffusion coefficient (Fourtakas et al. 2019)
+        # gravity whose hydrostatic pressure the Fourtakas term removes; None: gravity without
+        # its periodic components (see set_hydrostatic_normal_to for a flow on a slope)
+        self.hydrostatic_gravity = None
         self.eta2_viscous = 1e-4        # eta^2 / h^2 of the laminar term (0.01 in the paper: -2 % bias)
         self.shift_a = None             # shifting coefficient A; None: the model's (lind 0.5, skillen 2)
         self.cfl = 0.2                  # C_CFL (supplement S.3)
@@ -142,6 +155,24 @@ class Scene:
         name = name or f"wall{len(self.walls)}"
         self.walls.append(Wall(shape, name, model or models.DEFAULTS["wall"], slip, velocity,
                                layers, surface_velocity))
+        return self
+
+    def set_hydrostatic_normal_to(self, bed_normal):
+        """Sets `hydrostatic_gravity` to the component of gravity along `bed_normal` (a
+        3-vector, any length): (g . n) n, n = bed_normal / |bed_normal|. For a thin flow on a
+        bed inclined by theta (gravity g (sin theta, 0, -cos theta), bed normal (0, 0, 1))
+        that is (0, 0, -g cos theta): the hydrostatic pressure of the Fourtakas density
+        diffusion then follows the local depth normal to the bed, as in a surge, instead of
+        assuming a free surface normal to gravity."""
+        n = np.asarray(bed_normal, float).reshape(-1)
+        norm = float(np.linalg.norm(n)) if n.size == 3 else 0.0
+        if n.size != 3 or not math.isfinite(norm) or norm == 0.0:
+            raise SceneError(f"set_hydrostatic_normal_to({np.asarray(bed_normal).tolist()}): the "
+                             f"bed normal must be a finite, non-zero 3-vector (x, y, z), e.g. "
+                             f"(0, 0, 1) for a bed along x under a rotated gravity")
+        n = n / norm
+        g = np.asarray(self.gravity, float).reshape(-1)
+        self.hydrostatic_gravity = float(g @ n) * n + 0.0   # + 0.0: no -0.0 components
         return self
 
     def set_periodic(self, axis, lo, hi):
@@ -197,6 +228,18 @@ class Scene:
         self.fluid.validate()
         if self.gravity.size != 3 or self.body_force.size != 3:
             raise SceneError("gravity and body_force are 3-vectors (x, y, z)")
+        if self.hydrostatic_gravity is not None:
+            try:
+                hg = np.asarray(self.hydrostatic_gravity, float).reshape(-1)
+            except (TypeError, ValueError):
+                hg = None
+            if hg is None or hg.size != 3 or not np.all(np.isfinite(hg)):
+                raise SceneError(f"hydrostatic_gravity={self.hydrostatic_gravity!r}: a finite "
+                                 f"3-vector (x, y, z), the gravity whose hydrostatic pressure "
+                                 f"the Fourtakas density diffusion removes (e.g. (0, 0, -g cos "
+                                 f"theta) on a bed inclined by theta, see "
+                                 f"set_hydrostatic_normal_to), or None for gravity without its "
+                                 f"periodic components")
         models.check("viscosity", self.viscosity, "viscosity")
         models.check("diffusion", self.diffusion, "diffusion")
         models.check("shifting", self.shifting, "shifting")

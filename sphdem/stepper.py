@@ -84,13 +84,15 @@ class StepParams:
     wall_velocity: tuple = ()   # one callable t -> (dim,) velocity (or None) per wall
     wall_surface_velocity: tuple = ()   # the same for the sliding velocity of its surface
     integrator: str = "symplectic"
+    renormalised_laplacian: bool = False   # viscosity 'laminar_renormalised'
     verlet_euler_every: int = 40   # DualSPHysics's VerletSteps default
 
     @property
     def variant(self):
         diffusion = "none" if self.delta_phi <= 0 else (
             "fourtakas" if self.hydrostatic_ddt else "molteni")
-        return Variant(self.dim, self.nu > 0, self.art_alpha > 0, diffusion, bool(self.shifting))
+        return Variant(self.dim, self.nu > 0, self.art_alpha > 0, diffusion, bool(self.shifting),
+                       bool(self.renormalised_laplacian and self.nu > 0))
 
 
 def fluid_first(kind):

@@ -46,7 +46,8 @@ from .diffusion import diffusion_pair, hydrostatic_density_difference
 FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
 
 # What a scene selects at compile time. diffusion: "none", "molteni" or "fourtakas".
-Variant = namedtuple("Variant", "dim laminar artificial diffusion shifting")
+Variant = namedtuple("Variant", "dim laminar artificial diffusion shifting renormalised",
+                     defaults=(False,))
 
 # The scalars of the pass, one record: gravity g = gravity + body force; hg = the
 # gravity of the hydrostatic part of the Fourtakas term.
@@ -84,11 +85,13 @@ def neighbour_sums(a_fluid, b_fluid, flags, k, pa_, sums, b0, b1, sx, sy, sz,
     uses (fluid-fluid, fluid-solid, solid-fluid) compiles to a loop without their branches.
     k = (h, inv_h, f_coef, eta2, eta2_v, cut2, nu, art_c, rho0, tait_b, gamma, hgx, hgy, hgz);
     pa_ = (x, y, z, u, v, w, viscous u, v, w, rho, 1/rho, P) of a;
-    sums = (ax, ay, az, continuity, diffusion, grad C x, y, z, div r, max dt factor)."""
-    three_d, laminar, artificial, ddt, hydrostatic, shifting = flags
+    sums = (ax, ay, az, continuity, diffusion, grad C x, y, z, div r, max dt factor,
+            viscous ax, ay, az) -- the laminar term is summed apart so that the kernel can
+    renormalise it per particle."""
+    three_d, laminar, artificial, ddt, hydrostatic, shifting, renormalised = flags
     h, inv_h, f_coef, eta2, eta2_v, cut2, nu, art_c, rho0, tait_b, gamma, hgx, hgy, hgz = k
     xa, ya, za, uxa, uya, uza, wxa, wya, wza, rhoa, inv_rhoa, pa = pa_
-    ax, ay, az, cont, diff, gcx, gcy, gcz, div, tv_max = sums
+    ax, ay, az, cont, diff, gcx, gcy, gcz, div, tv_max, lx, ly, lz = sums
     iz = 2 if three_d else 1
     for b in range(b0, b1):
         rx = xa - pos[b, 0] - sx
@@ -123,14 +126,18 @@ def neighbour_sums(a_fluid, b_fluid, flags, k, pa_, sums, b0, b1, sx, sy, sz,
         pf, vf = momentum_pair(laminar, artificial, mb, pa, press[b], rhoa, rhob, inv_rhoa,
                                inv_rhob, fab, r2, wx * rx + wy * ry + wz * rz, inv_r2e, nu,
                                eta2_v, art_c)
-        ax += pf * rx + vf * wx
-        ay += pf * ry + vf * wy
-        az += pf * rz + vf * wz
+        ax += pf * rx
+        ay += pf * ry
+        az += pf * rz
+        lx += vf * wx
+        ly += vf * wy
+        lz += vf * wz
         if a_fluid:
             if shifting:
                 gcx += volb * fab * rx
                 gcy += volb * fab * ry
                 gcz += volb * fab * rz
+            if shifting or renormalised:
                 div -= volb * fab * r2
             tv = abs(h * vdotr * inv_r2e)
             tv_max = max(tv_max, tv)
@@ -140,7 +147,7 @@ def neighbour_sums(a_fluid, b_fluid, flags, k, pa_, sums, b0, b1, sx, sy, sz,
                     ph = rho0 * (hgx * rx + hgy * ry + hgz * rz)
                     rho_h = hydrostatic_density_difference(ph, rho0, tait_b, gamma)
                 diff += diffusion_pair(rhoa, rhob, rho_h, fab, r2 * inv_r2e, volb)
-    return ax, ay, az, cont, diff, gcx, gcy, gcz, div, tv_max
+    return ax, ay, az, cont, diff, gcx, gcy, gcz, div, tv_max, lx, ly, lz
 
 
 @lru_cache(maxsize=None)
@@ -151,8 +158,9 @@ def pair_pass(variant):
     iz = dim - 1
     flags = (three_d, bool(variant.laminar), bool(variant.artificial),
              variant.diffusion != "none", variant.diffusion == "fourtakas",
-             bool(variant.shifting))
+             bool(variant.shifting), bool(variant.renormalised))
     shifting = flags[5]
+    renormalised = flags[6]
 
     @njit(cache=True, parallel=True, fastmath=FASTMATH)
     def pair_kernel(pos, vel, vel_visc, rho, inv_rho, press, mass, kind, n_fluid, active,
@@ -168,7 +176,7 @@ def pair_pass(variant):
              4.0 * h * h, prm.nu, prm.art_alpha * prm.c0 * h, prm.rho0, prm.tait_b,
              prm.gamma, prm.hgx, prm.hgy, prm.hgz)
         ddt_scale = prm.delta_phi * h * prm.c0
-        zero = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        zero = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         for c in prange(bounds.size - 1):
             cell_lo, cell_hi, run_shift = run_buffers()
             amax2 = 0.0
@@ -193,11 +201,21 @@ def pair_pass(variant):
                     sums = neighbour_sums(True, False, flags, k, pa_, sums, s0, s1,
                                           run_shift[r, 0], run_shift[r, 1], run_shift[r, 2],
                                           pos, vel, vel_visc, rho, inv_rho, press, mass)
-                ax, ay, az, cont, diff, gcx, gcy, gcz, div, tv_max = sums
+                ax, ay, az, cont, diff, gcx, gcy, gcz, div, tv_max, lx, ly, lz = sums
                 work[a] = visited
-                ax += prm.gx
-                ay += prm.gy
-                az += prm.gz
+                if renormalised:
+                    # -sum V_b F_ab r_ab^2 = div r is dim for a complete support; scaling
+                    # the laminar sum by dim / div r makes it exact for quadratic fields
+                    # on a lattice (the trace of the Fatehi & Manzari 2011 correction);
+                    # truncated supports (free surface, div r < 0.95 dim) keep the plain
+                    # operator rather than amplify it
+                    lam = dim / div if div > 0.95 * dim else 1.0
+                    lx *= lam
+                    ly *= lam
+                    lz *= lam
+                ax += lx + prm.gx
+                ay += ly + prm.gy
+                az += lz + prm.gz
                 acc[a, 0] = ax
                 acc[a, iz] = az
                 if three_d:
@@ -231,7 +249,10 @@ def pair_pass(variant):
                     sums = neighbour_sums(False, True, flags, k, pa_, sums, f0, f1,
                                           run_shift[r, 0], run_shift[r, 1], run_shift[r, 2],
                                           pos, vel, vel_visc, rho, inv_rho, press, mass)
-                ax, ay, az, cont = sums[0], sums[1], sums[2], sums[3]
+                ax = sums[0] + sums[10]
+                ay = sums[1] + sums[11]
+                az = sums[2] + sums[12]
+                cont = sums[3]
                 work[item] = visited
                 acc[a, 0] = ax
                 acc[a, iz] = az

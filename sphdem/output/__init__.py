@@ -1,5 +1,5 @@
-"""What a run writes: VTK frames for ParaView, HDF5 frames and checkpoints, probe time
-series and the summary. Writers observe the state; they never change it. Every file is
+"""What a run writes: VTK frames for ParaView, HDF5 frames (with frames.xdmf, their index
+for ParaView) and checkpoints, probe time series and the summary. Writers observe the state; they never change it. Every file is
 written to a temporary name and renamed into place, so an interrupted run leaves every
 earlier file whole."""
 import json

@@ -1,6 +1,13 @@
 """HDF5 output (h5py): one file per frame under frames/, and checkpoint.h5, the complete
 state from which `--restart` continues bit for bit (the arrays in their current cell
-order, time, step, and the run's own bookkeeping as JSON)."""
+order, time, step, and the run's own bookkeeping as JSON).
+
+A frame is for reading: its rows are in particle-id order (row i is the same particle in
+every frame, whatever the cell sort did), each physical dataset carries its SI unit in
+`units`, and the file carries time, step, dim, axes ("x,z" in 2D: the columns of the
+(N, 2) arrays; "x,y,z" in 3D), dp, h, c0 and `units`, the units of those scalars (JSON).
+2D frames also hold pos3 and vel3, (x, 0, z), the 3D vectors ParaView needs (the XDMF
+index, xdmf.py, points at them)."""
 import json
 import os
 
@@ -10,18 +17,46 @@ import numpy as np
 from . import atomic_path
 
 FORMAT = "sphdem-checkpoint-1"
+# SI units of the frame datasets ("" for counts and labels) and of the file's scalars
+UNITS = {"pos": "m", "pos3": "m", "vel": "m/s", "vel3": "m/s", "rho": "kg/m^3",
+         "pressure": "Pa", "kind": "", "id": "", "wall_id": ""}
+ATTR_UNITS = {"time": "s", "dp": "m", "h": "m", "c0": "m/s", "rho0": "kg/m^3"}
 
 
-def write_frame(path, time, step, arrays, attrs=None):
+def axis_names(dim):
+    """The axes of the columns of (N, dim) arrays: a 2D scene lives in the x-z plane."""
+    return ("x", "z") if dim == 2 else ("x", "y", "z")
+
+
+def write_frame(path, time, step, arrays, attrs):
+    """Write one frame: `arrays` (any row order, with the particle ids in arrays['id'])
+    sorted by id; attrs must hold dim (and, by convention, dp, h, c0). Returns the layout
+    {dataset: (shape, numpy dtype string)}, which is the same for every frame of a run."""
+    from .vtk import to_xyz
+    dim = int(attrs["dim"])
+    order = np.argsort(arrays["id"], kind="stable")   # once per frame, for every array
+    data = {name: np.ascontiguousarray(a[order]) for name, a in arrays.items()}
+    if dim == 2:
+        for name in ("pos", "vel"):
+            if name in data:
+                data[f"{name}3"] = to_xyz(data[name], 2)
     tmp = atomic_path(path)
+    layout = {}
     with h5py.File(tmp, "w") as f:
         f.attrs["time"] = time
         f.attrs["step"] = step
-        for k, v in (attrs or {}).items():
+        for k, v in attrs.items():
             f.attrs[k] = v
-        for name, a in arrays.items():
-            f.create_dataset(name, data=a, compression="gzip", compression_opts=1)
+        f.attrs["axes"] = ",".join(axis_names(dim))
+        f.attrs["order"] = "particle id"
+        f.attrs["units"] = json.dumps({k: u for k, u in ATTR_UNITS.items() if k in f.attrs})
+        for name, a in data.items():
+            d = f.create_dataset(name, data=a, compression="gzip", compression_opts=1)
+            if name in UNITS:
+                d.attrs["units"] = UNITS[name]
+            layout[name] = (a.shape, a.dtype.str)
     os.replace(tmp, path)
+    return layout
 
 
 def write_checkpoint(path, state, bookkeeping):
