@@ -37,7 +37,8 @@ def film(p):
     """(g sin theta, nu, surface speed)."""
     th = math.radians(p["theta_deg"])
     ga = p["g"] * math.sin(th)
-    nu = (ga * p["depth"] ** 3 / (3.0 * p["Re"])) ** (1.0 / 3.0)
+    # Re = u_mean h / nu = g sin(theta) h^3 / (3 nu^2)
+    nu = math.sqrt(ga * p["depth"] ** 3 / (3.0 * p["Re"]))
     return ga, nu, ga * p["depth"] ** 2 / (2.0 * nu)
 
 

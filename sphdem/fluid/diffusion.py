@@ -1,10 +1,17 @@
 """Density diffusion terms of the continuity equation.
 
 * Fourtakas et al. (2019): psi_ab = 2 (rho_ab^T - rho_ab^H) r_ab / (r^2 + eta^2), with the
-  hydrostatic part rho_ab^H = rho0[(1 + P^H_ab/B)^(1/gamma) - 1], P^H_ab = rho0 g . r_ab.
-  The full gravity vector keeps it exact on a rotated-gravity (inclined) channel; along
-  a periodic axis the pressure cannot vary, so there the component is dropped (a
-  periodic film on a slope is hydrostatic across the film only).
+  hydrostatic part rho_ab^H = rho0[(1 + P^H_ab/B)^(1/gamma) - 1], P^H_ab = rho0 g . r_ab,
+  g the scene's `hydrostatic_gravity` (build() passes it as StepParams.ddt_gravity).
+  By default that is gravity without its periodic components: the full vector keeps the
+  term exact where the free surface is normal to g (a tank, a rotated-gravity channel),
+  and along a periodic axis the pressure cannot vary, so there the component is dropped
+  (a periodic film on a slope is hydrostatic across the film only). A thin flow on a
+  slope that is not periodic (a surge, a film between end walls) is hydrostatic along the
+  bed normal n: the scene gives g = (g . n) n (Scene.set_hydrostatic_normal_to). With the
+  full gravity there, the term carries density down the slope at the flux
+  delta_phi h c0 rho0 g sin(theta) / c0^2 per unit area, fed where the support is cut
+  across the slope (end walls, a front); cases/slope_film_2d.py measures it.
 * Molteni & Colagrossi (2009): the same with rho^H = 0.
 The term enters as h c0 delta_phi sum_b psi_ab . grad_a W_ab V_b.
 """
