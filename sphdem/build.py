@@ -141,10 +141,12 @@ def build(scene):
     c0 = info["c0"]
     b = tait_b(c0, fluid.rho0, fluid.gamma)
 
-    # initial density: hydrostatic along the gravity component normal to periodic axes
+    # initial density: hydrostatic along the gravity component normal to periodic axes, or
+    # along the scene's declared hydrostatic gravity (bed-normal for a flow on a slope)
     rho_f = np.full(len(fpos), fluid.rho0)
     rho_w = np.full(len(wpos), fluid.rho0)
-    g_np = np.where(periodic, 0.0, gravity)
+    g_np = (np.where(periodic, 0.0, gravity) if scene.hydrostatic_gravity is None
+            else project(scene.hydrostatic_gravity, dim))
     gn = np.linalg.norm(g_np)
     if gn > 0:
         down = g_np / gn

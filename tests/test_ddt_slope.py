@@ -148,10 +148,10 @@ def test_slope_film_pressure_and_drift(case, run_case):
         assert s["status"] == "completed"
         res[hs] = s
     bn, gr = res["bed_normal"], res["gravity"]
-    assert bn["pressure_rms_rel_error"] < 0.04                 # 0.0159 measured
-    assert gr["pressure_rms_rel_error"] < 0.04
-    assert bn["pressure_rms_rel_error"] == pytest.approx(gr["pressure_rms_rel_error"],
-                                                         rel=0.05)   # 0.2 % apart
+    assert bn["pressure_rms_rel_error"] < 0.03                 # 0.0140 measured
+    assert gr["pressure_rms_rel_error"] < 0.04                 # 0.0159
+    # bed-normal also starts from the bed-normal hydrostatic density: 12 % lower error
+    assert bn["pressure_rms_rel_error"] < 0.95 * gr["pressure_rms_rel_error"]
     assert bn["pressure_rms_rel_error_ends"] < 0.15            # 0.065
     assert abs(bn["pressure_slope_rel"]) < 0.05                # 0.011: no along-slope gradient
     assert 0.45 < gr["ddt_transport_rel_full_gravity"] < 0.95  # 0.68
