@@ -192,6 +192,7 @@ class Stepper:
         reach: within 2h (1 + CELL_MARGIN) at r^n, so within 2h of some fluid particle
         at r^{n+1/2} too (each moves < CELL_MARGIN h per half step, a pair < 2 x that);
         the stencil of cells >= h (1 + CELL_MARGIN) wide covers that reach."""
+        t0 = time.perf_counter()
         a = self.state.arrays
         g = self.grid
         nf, n = self.n_fluid, self.state.n
@@ -217,6 +218,7 @@ class Stepper:
             self.acc[nf:] = 0.0
             self.drho[nf:] = 0.0
         self.rates_fresh = False
+        self.timings["neighbours"] += time.perf_counter() - t0
 
     def wall_velocities(self, t, functions=None):
         """(n_walls, dim) table of the walls' motion at t (or of `functions`)."""
@@ -237,6 +239,7 @@ class Stepper:
 
     def rates(self, t):
         """Everything the right-hand side needs at time t, then the pair pass."""
+        t0 = time.perf_counter()
         a = self.state.arrays
         p = self.p
         g = self.grid
@@ -257,6 +260,7 @@ class Stepper:
                    self.work, self.chunk_max)
         self.force_evaluations += 1
         self.rates_fresh = True
+        self.timings["interaction"] += time.perf_counter() - t0
 
     def time_step(self):
         """dt = C_CFL min(dt1, dt2, dt3) (supplement S.3-S.4); records the limiter."""
@@ -282,16 +286,11 @@ class Stepper:
     # -- one step ---------------------------------------------------------------
     def step(self):
         t0 = time.perf_counter()
+        passes0 = self.timings["neighbours"] + self.timings["interaction"]
         t = self.state.time
         if not self.rates_fresh:
             self.sort()
-            t1 = time.perf_counter()
             self.rates(t)
-        else:
-            t1 = t0
-        t2 = time.perf_counter()
-        self.timings["neighbours"] += t1 - t0
-        self.timings["interaction"] += t2 - t1
         dt = self.time_step()
         if self.dt_initial is None:
             self.dt_initial = dt
@@ -303,7 +302,8 @@ class Stepper:
         else:
             self._symplectic(t, dt)
         self.rates_fresh = False
-        self.timings["integration"] += time.perf_counter() - t2
+        passes = self.timings["neighbours"] + self.timings["interaction"] - passes0
+        self.timings["integration"] += time.perf_counter() - t0 - passes
         return dt
 
     def _symplectic(self, t, dt):
@@ -323,10 +323,7 @@ class Stepper:
             ig.solid_predictor(nf, n, a["pos"], a["vel"], dt, self.pos_n, self.vel_n)
             vmax = max(vmax, float(np.linalg.norm(self.wall_velocities(t), axis=1).max()))
         self._check_half_step(0.5 * dt * vmax)
-        t_rates = time.perf_counter()
         self.rates(t + 0.5 * dt)
-        self.timings["interaction"] += time.perf_counter() - t_rates
-        self.timings["integration"] -= time.perf_counter() - t_rates
         if self.solids_move:
             self._set_solid_velocity(t + dt)
             ig.solid_corrector(nf, n, a["pos"], a["vel"], dt, self.pos_n, self.vel_n)
