@@ -26,3 +26,12 @@ def test_couette_unchanged(case, run_case):
     s, _ = run_case(case("couette_2d"), {"Re": 1.0, "n_gap": 40,
                                           "viscosity": "laminar_renormalised"})
     assert s["linf_error_rel"] < 0.001
+
+
+def test_poiseuille_re100_with_time_consistent_shifting(case, run_case):
+    """Re = 100, L/dp = 20 was 7.4 % off and asymmetric without shifting: the particles
+    disorder in the shear (no diffusion 18 %, Lind shifting 2.2 %, Skillen 1.5 %). With
+    Skillen shifting and the renormalised operator: 0.52 % measured."""
+    s, _ = run_case(case("poiseuille_2d"), {"Re": 100.0, "n_gap": 20, "shifting": "skillen",
+                                             "viscosity": "laminar_renormalised"})
+    assert s["linf_error_rel"] < 0.01
