@@ -16,6 +16,8 @@ DELTA = 0.01  # allowed relative density variation in Morris et al. (1997) c0 cr
 # default shifting coefficient A per model: Lind et al. (2012) 0.5 in dr = -A h^2/2 grad C;
 # Skillen et al. (2013) 2 in dr = -A h |u| dt grad C (the value DualSPHysics uses)
 SHIFT_A = {"lind": 0.5, "skillen": 2.0}
+# Verlet is trusted where the viscous step limit is at least this many acoustic ones
+VERLET_VISCOUS_MARGIN = 10.0
 
 
 def _periodic_columns(scene):
@@ -209,6 +211,16 @@ def build(scene):
             f"the figures of merit are then resolution-limited, not converged; refine dp "
             f"(dp <= {n_across * dp / MIN_PARTICLES_ACROSS:.3g} m for "
             f"{MIN_PARTICLES_ACROSS} particles across)")
+    if scene.integrator == "verlet" and nu > 0:
+        # leapfrog differencing of a diffusion term is unstable (its periodic Euler step
+        # only damps it): Verlet suits flows whose step is far from the viscous limit
+        ratio = (0.5 * h * h / (nu * scene.visc_lambda)) / (h / c0)
+        if ratio < VERLET_VISCOUS_MARGIN:
+            info["warnings"].append(
+                f"integrator='verlet' on a viscous-dominated flow: the viscous limit of the "
+                f"step is only {ratio:.3g} x the acoustic one (< {VERLET_VISCOUS_MARGIN}); "
+                f"Verlet's leapfrog is unstable for diffusion (the Poiseuille and film "
+                f"validation runs went unstable with it): use integrator='symplectic'")
     return params, state, info
 
 

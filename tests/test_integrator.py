@@ -2,6 +2,7 @@
 order and conserves the energy without drift; Verlet is second order without its Euler
 steps, and the Euler step every 40 steps keeps it within a bounded error."""
 import numpy as np
+import pytest
 
 from sphdem import integrate as ig
 
@@ -59,3 +60,19 @@ def test_verlet_with_euler_steps_converges():
     assert np.all(orders > 1.5)
     _, e = _oscillate(0.01, 50.0, scheme="verlet")
     assert np.abs(e - 2.0).max() < 0.01 * 2.0
+
+
+def test_verlet_fails_on_a_viscous_channel(case, run_case):
+    """Where the method fails: Verlet's leapfrog on the viscous term of a Poiseuille
+    channel at Re = 1 (step limited by viscosity) grows until the run stops, and the build
+    warned about it; the symplectic scheme runs the same channel to 2.4 % (L/dp 10)."""
+    from sphdem.stepper import SimulationUnstable
+    with pytest.raises(SimulationUnstable):
+        run_case(case("poiseuille_2d"), {"Re": 1.0, "n_gap": 10, "integrator": "verlet"})
+    s, sim = run_case(case("poiseuille_2d"), {"Re": 1.0, "n_gap": 10})
+    assert s["linf_error_rel"] < 0.05
+    from sphdem.build import build
+    from sphdem.case import apply_overrides
+    mod = case("poiseuille_2d")
+    _, _, info = build(mod.build(apply_overrides(mod.PARAMS, {"n_gap": 10, "integrator": "verlet"})))
+    assert any("integrator='verlet'" in w for w in info["warnings"])

@@ -50,7 +50,7 @@ def main(quick):
         lv = levels[0] if quick else levels[1]
         for var, sets in VARIANTS.items():
             sets = dict(sets)
-            if "shifting" in sets:
+            if "shifting" in sets and sets["shifting"] is None:
                 sets["shifting"] = "none" if default_shift == "lind" else "lind"
             for n in lv:
                 s = run(name, dict(fixed, **sets, **{key: n}))
