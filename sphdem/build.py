@@ -16,6 +16,9 @@ DELTA = 0.01  # allowed relative density variation in Morris et al. (1997) c0 cr
 # default shifting coefficient A per model: Lind et al. (2012) 0.5 in dr = -A h^2/2 grad C;
 # Skillen et al. (2013) 2 in dr = -A h |u| dt grad C (the value DualSPHysics uses)
 SHIFT_A = {"lind": 0.5, "skillen": 2.0}
+# An impact jet climbs past the column's height: at L/dp = 100 the dam break's run-up on
+# the far wall threw a particle 2.3 column heights up; the automatic domain leaves 4
+SPLASH_HEADROOM = 4.0
 # Verlet is trusted where the viscous step limit is at least this many acoustic ones
 VERLET_VISCOUS_MARGIN = 10.0
 
@@ -125,10 +128,11 @@ def build(scene):
         dhi = allpos.max(axis=0) + 2.0 * h
         g_np = np.where(periodic, 0.0, gravity)
         if np.linalg.norm(g_np) > 0:
-            # headroom against gravity for splashes: the fluid's own extent along g
-            # (projected points: signed extent components would cancel under a rotated g)
+            # headroom against gravity for splashes: SPLASH_HEADROOM x the fluid's own
+            # extent along g (projected points: signed extent components would cancel
+            # under a rotated g)
             up = -g_np / np.linalg.norm(g_np)
-            room = _extent_along(fpos, up) + 2.0 * h
+            room = SPLASH_HEADROOM * _extent_along(fpos, up) + 2.0 * h
             dhi = dhi + np.maximum(up, 0) * room
             dlo = dlo + np.minimum(up, 0) * room
     for k, c in enumerate(pcols):

@@ -117,12 +117,14 @@ def test_upright_tank_height_is_the_column():
 
 
 def test_45_degrees_domain_headroom():
-    # the automatic domain leaves headroom against g of the fluid's projected extent + 2h,
-    # split over x and z at 45 degrees (the bounding-box estimate left only 2h)
+    # the automatic domain leaves headroom against g of SPLASH_HEADROOM x the fluid's
+    # projected extent + 2h, split over x and z at 45 degrees (the bounding-box estimate
+    # left only 2h)
+    from sphdem.build import SPLASH_HEADROOM
     scene = free_block_scene()
     params, state, info = build(scene)
     pos, h = state.arrays["pos"], scene.h
-    room = 2.0 * (0.1 - DP) / math.sqrt(2.0) + 2.0 * h
+    room = SPLASH_HEADROOM * 2.0 * (0.1 - DP) / math.sqrt(2.0) + 2.0 * h
     assert info["domain_hi"][1] == pytest.approx(pos[:, 1].max() + 2.0 * h + room / math.sqrt(2.0),
                                                  rel=1e-12)
     assert info["domain_lo"][0] == pytest.approx(pos[:, 0].min() - 2.0 * h - room / math.sqrt(2.0),

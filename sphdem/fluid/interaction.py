@@ -14,7 +14,9 @@ Fluid particles see fluid and solid neighbours; solid particles see fluid neighb
 (solids never interact with solids). For a solid particle `acc` holds the acceleration
 the fluid gives it (pressure + viscosity, no gravity), so m * acc summed over a body is
 the force the fluid exerts on it; every pair term is antisymmetric, so that force is
-exactly opposite to what the body exerts on the fluid.
+exactly opposite to what the body exerts on the fluid (except with the renormalised
+laminar operator, whose per-particle factor on the fluid side breaks that symmetry by the
+factor's deviation from 1, ~1 %).
 
 The laminar term takes its own regulariser eta2_visc (in units of h^2): with the usual
 eta^2 = 0.01 h^2 it underestimates the Laplacian of a parabolic profile by 2.0 % at any
