@@ -28,7 +28,7 @@ PARAMS = {
     "alpha": (0.01, "artificial viscosity coefficient"),
     "nu": (1e-6, "kinematic viscosity (m^2/s)"),
     "diffusion": ("fourtakas", "density diffusion model"),
-    "shifting": ("lind", "shifting model"),
+    "shifting": ("skillen", "shifting model: skillen (time-consistent), lind or none"),
     "integrator": ("symplectic", "time integration scheme: symplectic or verlet"),
     "coefh": (1.0, "h = coefh sqrt(2) dp"),
     "frames": (20, "number of output frames"),

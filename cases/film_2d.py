@@ -24,7 +24,7 @@ PARAMS = {
     "n_length": (12, "particles along the periodic length"),
     "t_visc": (1.5, "end time in units of h_N^2 / nu"),
     "wall": ("mdbc", "bed wall model"),
-    "shifting": ("lind", "shifting model"),
+    "shifting": ("skillen", "shifting model: skillen (time-consistent), lind or none"),
     "integrator": ("symplectic", "time integration scheme: symplectic or verlet"),
     "diffusion": ("fourtakas", "density diffusion model"),
     "g": (9.81, "gravity (m/s^2)"),

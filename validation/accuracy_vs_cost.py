@@ -21,13 +21,14 @@ VARIANTS = {
     "no-ddt": {"diffusion": "none"},
     "verlet": {"integrator": "verlet"},    # one force evaluation per step (issue 6)
     "skillen": {"shifting": "skillen"},    # time-consistent shifting (issue 7)
+    "lind": {"shifting": "lind"},
 }
 CASES = {
     # case, resolution key, levels (quick, full), error field, fixed settings, default shifting
     "poiseuille": ("poiseuille_2d", "n_gap", ((10, 20), (10, 20, 40)), "linf_error_rel", {"Re": 1.0}, "none"),
-    "film": ("film_2d", "n_depth", ((10, 20), (10, 20, 40)), "linf_error_rel", {"Re": 1.0}, "lind"),
+    "film": ("film_2d", "n_depth", ((10, 20), (10, 20, 40)), "linf_error_rel", {"Re": 1.0}, "skillen"),
     "dambreak": ("dambreak_2d", "n_width", ((15, 25), (20, 40, 80)), "front_mean_rel_error",
-                 {"T_end": 3.0}, "lind"),
+                 {"T_end": 3.0}, "skillen"),
 }
 
 
@@ -51,7 +52,7 @@ def main(quick):
         for var, sets in VARIANTS.items():
             sets = dict(sets)
             if "shifting" in sets and sets["shifting"] is None:
-                sets["shifting"] = "none" if default_shift == "lind" else "lind"
+                sets["shifting"] = "none" if default_shift != "none" else "skillen"
             for n in lv:
                 s = run(name, dict(fixed, **sets, **{key: n}))
                 err = s.get(field) if s["status"] == "completed" else None

@@ -21,7 +21,7 @@ from sphdem.stepper import Stepper  # noqa: E402
 
 # name: (case, overrides, steps) -- together they select every kernel variant of issue 6
 SCENES = {
-    "dambreak_mdbc_lind": ("dambreak_2d", {"n_width": 12}, 60),
+    "dambreak_mdbc_lind": ("dambreak_2d", {"n_width": 12, "shifting": "lind"}, 60),
     "dambreak3d_dbc_art_molteni": ("dambreak_2d", {"dim": 3, "n_width": 6, "width_3d": 0.5,
                                                    "wall": "dbc", "viscosity": "artificial",
                                                    "diffusion": "molteni", "shifting": "none"}, 30),
