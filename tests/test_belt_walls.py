@@ -11,14 +11,14 @@ from sphdem.stepper import SimulationUnstable
 
 
 def test_couette_belt_matches_series_and_holds_its_place(case, run_case):
-    """Couette driven by a belt: the start-up series within the moving-wall tolerance
-    (measured Linf 0.6 % at n_gap 20, as with the translating wall), and the belt's
-    particles end exactly where they started."""
+    """Couette driven by a belt: the start-up series as with the translating wall
+    (measured at n_gap 20: Linf 0.035 % belt, 0.034 % moving; start-up max 0.80 %), and
+    the belt's particles end exactly where they started."""
     sets = {"Re": 1.0, "n_gap": 20, "top": "belt"}
     s, sim = run_case(case("couette_2d"), sets)
     assert s["status"] == "completed"
-    assert s["linf_error_rel"] < 0.05
-    assert s["startup_max_linf_rel"] < 0.05
+    assert s["linf_error_rel"] < 0.001
+    assert s["startup_max_linf_rel"] < 0.02
     st = sim.stepper.state
     walls = st.by_pid("kind") != FLUID
     module = case("couette_2d")
@@ -27,7 +27,7 @@ def test_couette_belt_matches_series_and_holds_its_place(case, run_case):
                                   start.stepper.state.by_pid("pos")[walls])
     # the moving wall gives the same flow: the fluid sees the same surface velocity
     m, _ = run_case(case("couette_2d"), dict(sets, top="moving"))
-    assert abs(s["linf_error_rel"] - m["linf_error_rel"]) < 0.002
+    assert abs(s["linf_error_rel"] - m["linf_error_rel"]) < 1e-4     # 7e-6 apart
 
 
 def _cavity(lid, t_end=2.0):

@@ -49,3 +49,14 @@ def test_a_sustained_bulk_excess_stops():
     assert d["reason"] == "mach"
     assert d["n_particles"] > MACH_STOP_FRACTION * 40
     assert d["step"] >= MACH_STOP_STEPS
+
+
+def test_dambreak_through_the_impact(case, run_case):
+    """L/dp = 30 to T = 6 (t = 0.32 s), past the far-wall impact and its run-up jet: the
+    code before issue 7 stopped this run at t = 0.303 s (a jet particle thrown out of the
+    automatic domain; at L/dp = 100 it stopped on one particle above 0.25 c0). It must
+    complete, with the front speed of Martin & Moyce (T >= 1.5) within 5 %."""
+    s, _ = run_case(case("dambreak_2d"), {"n_width": 30, "T_end": 6.0, "frames": 2})
+    assert s["status"] == "completed" and s["t_end"] > 0.32
+    for series in s["front_speed"].values():
+        assert abs(series["rel_error"]) < 0.05
