@@ -1,0 +1,78 @@
+"""Shifting models side by side (issue 7): none, Lind et al. (2012) and the time-consistent
+Skillen et al. (2013), on the dam break (L/dp = 20, 40, to T = 4.5, past the impact) and
+the viscous film (h/dp = 10, 20): error against the reference, wall seconds, and the
+particle-disorder measure of the bulk (the half of the fluid with the most neighbours):
+median nearest-neighbour distance / dp (1 on a lattice; pairing lowers it) and the
+coefficient of variation of that distance. Writes report/shifting.{md,json} and
+report/shifting.png.
+
+    python validation/shifting_report.py [--quick]
+"""
+import argparse
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from common import case, plt, savefig, table, write_section
+from sphdem.run import run_case
+
+MODELS = ("none", "lind", "skillen")
+CASES = {
+    # label: case, resolution key, (quick, full) levels, error field, fixed settings
+    "dambreak": ("dambreak_2d", "n_width", ((20,), (20, 40)), "front_mean_rel_error",
+                 {"T_end": 4.5}),
+    "film": ("film_2d", "n_depth", ((10, 20), (10, 20)), "linf_error_rel", {"Re": 1.0}),
+}
+
+
+def bulk_disorder(sim):
+    a = sim.stepper.state.arrays
+    pos = a["pos"][a["kind"] == 0]
+    tree = cKDTree(pos)
+    d = tree.query(pos, k=2)[0][:, 1]
+    count = tree.query_ball_point(pos, 2.0 * sim.params.h, return_length=True)
+    d = d[count >= np.median(count)]
+    return float(np.median(d) / sim.params.dp), float(d.std() / d.mean())
+
+
+def main(quick):
+    rows = []
+    for label, (name, key, levels, field, fixed) in CASES.items():
+        for n in levels[0] if quick else levels[1]:
+            for model in MODELS:
+                s, sim = run_case(case(name), dict(fixed, shifting=model, **{key: n}),
+                                  progress=False)
+                med, cv = bulk_disorder(sim)
+                rows.append({"case": label, "resolution": n, "shifting": model,
+                             "error": s.get(field), "wall_seconds": s["wall_seconds"],
+                             "median_spacing": med, "spacing_cv": cv, "status": s["status"]})
+                print(f"  {label} {key}={n} {model}: error {s.get(field)} spacing {med:.3f} "
+                      f"cv {cv:.3f}", flush=True)
+    fig, axes = plt.subplots(1, 3, figsize=(12, 3.6))
+    for label, marker in (("dambreak", "o"), ("film", "s")):
+        for model in MODELS:
+            rr = [r for r in rows if r["case"] == label and r["shifting"] == model]
+            kw = dict(marker=marker, label=f"{label} {model}")
+            axes[0].loglog([r["wall_seconds"] for r in rr], [r["error"] for r in rr], **kw)
+            axes[1].plot([r["resolution"] for r in rr], [r["median_spacing"] for r in rr], **kw)
+            axes[2].plot([r["resolution"] for r in rr], [r["spacing_cv"] for r in rr], **kw)
+    axes[0].set(xlabel="wall seconds", ylabel="error (front mean / film Linf)")
+    axes[1].set(xlabel="resolution", ylabel="bulk median spacing / dp")
+    axes[2].set(xlabel="resolution", ylabel="bulk spacing CV")
+    axes[0].legend(fontsize=6)
+    md = ["## Shifting: none, Lind, Skillen\n",
+          "Error against the reference (dam break: mean relative front error against Martin "
+          "& Moyce, run to T = 4.5; film: Linf of the Nusselt profile), cost, and the bulk "
+          "particle disorder (median nearest-neighbour spacing / dp, its coefficient of "
+          "variation).\n", f"![shifting]({savefig(fig, 'shifting.png')})\n",
+          table(["case", "resolution", "shifting", "error", "wall s", "median spacing / dp",
+                 "spacing CV"],
+                [[r["case"], r["resolution"], r["shifting"], r["error"], r["wall_seconds"],
+                  r["median_spacing"], r["spacing_cv"]] for r in rows])]
+    write_section("shifting", "\n".join(md), rows)
+
+
+if __name__ == "__main__":
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--quick", action="store_true")
+    main(ap.parse_args().quick)
