@@ -3,7 +3,7 @@ import os
 
 from common import REPORT
 
-ORDER = ["cases", "convergence", "accuracy_vs_cost", "failures"]
+ORDER = ["cases", "convergence", "accuracy_vs_cost", "shifting", "dambreak_impact", "failures"]
 
 if __name__ == "__main__":
     parts = ["# sphdem validation report\n",
@@ -11,6 +11,9 @@ if __name__ == "__main__":
     import sys
     if "--quick" in sys.argv:
         parts.append("**Made with `--quick` (coarse resolutions).**\n")
+    note = os.path.join(REPORT, "provenance.md")   # which sections ran at which resolution
+    if os.path.exists(note):
+        parts.append(open(note).read())
     for name in ORDER:
         path = os.path.join(REPORT, f"{name}.md")
         if os.path.exists(path):
