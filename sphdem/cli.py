@@ -35,7 +35,7 @@ def main(argv=None):
         print(describe())
         return 0
 
-    from .case import defaults, load_case
+    from .case import load_case
     from .geometry import SceneError
     from .run import EvaluateFailed, run_case
     from .stepper import SimulationUnstable

@@ -169,18 +169,10 @@ def apply_shifting(pos, gradc, divr, coef, surface_div, max_shift, bounds):
     where only the part of dr tangent to the surface may be kept; with the surface normal
     taken as -grad C/|grad C| (Lind et al. 2012) that part is zero, so surface particles
     are not shifted."""
-    dim = pos.shape[1]
     for c in prange(bounds.size - 1):
         for i in range(bounds[c], bounds[c + 1]):
-            if divr[i] < surface_div:
-                continue
-            for k in range(dim):
-                d = -coef * gradc[i, k]
-                if d > max_shift:
-                    d = max_shift
-                elif d < -max_shift:
-                    d = -max_shift
-                pos[i, k] += d
+            if divr[i] >= surface_div:
+                _shift_particle(pos, gradc, i, coef, max_shift)
 
 
 @njit(cache=True, parallel=True)
@@ -191,19 +183,23 @@ def apply_shifting_velocity(pos, vel, gradc, divr, coef, surface_div, max_shift,
     dim = pos.shape[1]
     for c in prange(bounds.size - 1):
         for i in range(bounds[c], bounds[c + 1]):
-            if divr[i] < surface_div:
-                continue
-            speed2 = 0.0
-            for k in range(dim):
-                speed2 += vel[i, k] * vel[i, k]
-            scale = coef * math.sqrt(speed2)
-            for k in range(dim):
-                d = -scale * gradc[i, k]
-                if d > max_shift:
-                    d = max_shift
-                elif d < -max_shift:
-                    d = -max_shift
-                pos[i, k] += d
+            if divr[i] >= surface_div:
+                speed2 = 0.0
+                for k in range(dim):
+                    speed2 += vel[i, k] * vel[i, k]
+                _shift_particle(pos, gradc, i, coef * math.sqrt(speed2), max_shift)
+
+
+@njit(cache=True, inline="always")
+def _shift_particle(pos, gradc, i, scale, max_shift):
+    """pos[i] += -scale grad C[i], each component capped at +/- max_shift."""
+    for k in range(pos.shape[1]):
+        d = -scale * gradc[i, k]
+        if d > max_shift:
+            d = max_shift
+        elif d < -max_shift:
+            d = -max_shift
+        pos[i, k] += d
 
 
 @njit(cache=True, parallel=True)

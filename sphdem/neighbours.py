@@ -28,7 +28,6 @@ one contiguous block of particles (a "run"), split in two only across a periodic
 from collections import namedtuple
 from dataclasses import dataclass
 
-import numba
 import numpy as np
 from numba import njit, prange
 
@@ -368,6 +367,3 @@ def pairs_within(pos, points, cutoff, st, cell_start):
                         count += 1
     return out, disp
 
-
-def threads():
-    return numba.get_num_threads()

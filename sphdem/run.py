@@ -14,7 +14,6 @@ for; an unstable run still writes its probe samples up to the failure.
 Every frame also refreshes frames.xdmf, the index through which ParaView opens the HDF5
 frames as one time series.
 """
-import json
 import math
 import os
 import time

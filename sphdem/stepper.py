@@ -145,6 +145,7 @@ class Stepper:
         self.n_active = 0
         self.n_active_mdbc = 0
         self.work = np.ones(n, dtype=np.int64)
+        self.chunk_max = np.zeros((0, 2))   # per-thread maxima of the last pair pass
         self._cum_work = np.zeros(n, dtype=np.int64)
         self.n_walls = max(len(p.wall_velocity), 1)
         self.has_mdbc = bool(np.any(kind == WALL_MDBC))
@@ -152,6 +153,7 @@ class Stepper:
         self.solids_move = any(f is not None for f in p.wall_velocity) and n_solid > 0
         self.surfaces_slide = any(f is not None for f in p.wall_surface_velocity) and n_solid > 0
         self._solids_sorted = False
+        self._solid_order_identity = False
         self.rates_fresh = False
         self._pair = pair_pass(p.variant)
         self._mdbc = mdbc_pass(dim) if self.has_mdbc else None
@@ -203,8 +205,11 @@ class Stepper:
             bin_particles(a["pos"], nf, n, g.lo, g.cell_size, g.ncell, self.cell_of)
             counting_sort(self.cell_of, nf, n, self.order, self.solid_start, self._fill)
             self._solids_sorted = True
-        elif n > nf:
+            self._solid_order_identity = False
+        elif n > nf and not self._solid_order_identity:
+            # static solids keep their (already sorted) order: identity, set once
             self.order[nf:] = np.arange(nf, n)
+            self._solid_order_identity = True
         self.state.arrays, self._spare = reorder({k: a[k] for k in self.persistent},
                                                  self.order, self._spare)
         a = self.state.arrays
@@ -253,7 +258,8 @@ class Stepper:
         pressure_pass(a["rho"], p.rho0, p.tait_b, p.gamma, nf, self.active, self.n_active,
                       self.press, self.inv_rho)
         bounds = self._item_chunks()
-        self.chunk_max = np.zeros((bounds.size - 1, 2))
+        if self.chunk_max.shape[0] != bounds.size - 1:
+            self.chunk_max = np.zeros((bounds.size - 1, 2))
         self._pair(a["pos"], a["vel"], a["vel_visc"], a["rho"], self.inv_rho, self.press, a["mass"],
                    a["kind"], nf, self.active, bounds, self.fluid_start, self.solid_start,
                    g.stencil, self._pair_params, self.acc, self.drho, self.gradc, self.divr,

@@ -33,7 +33,7 @@ def test_hydrostatic_series_matches_power(x):
 
 def _ddt_rate(hydrostatic, theta):
     """drho/dt of a block at rest with the hydrostatic density of gravity rotated by theta."""
-    dp, dim = 0.01, 2
+    dp = 0.01
     h = math.sqrt(2) * dp
     n = 30
     g = np.array([9.81 * math.sin(theta), -9.81 * math.cos(theta)])

@@ -3,8 +3,8 @@ remedy removes it (METHOD.md section 11). The low-Re blow-up without dt3 is in
 test_unstable.py."""
 import numpy as np
 import pytest
-from scipy.spatial import cKDTree
 
+from sphdem.measures import bulk_spacing
 from sphdem.stepper import SimulationUnstable
 
 
@@ -46,17 +46,9 @@ def test_c0_too_low_density_error(case, run_case):
 
 
 def _bulk_spacing(sim):
-    """Nearest-neighbour distances of the bulk fluid, the half of the fluid particles with
-    the most neighbours within 2h (free surface, splashes and jets left out): (their
-    coefficient of variation, their median / dp). A lattice at rho0 gives (0, 1); pairs
-    closing in (the tensile instability) lower the median and raise the scatter."""
-    a = sim.stepper.state.arrays
-    pos = a["pos"][a["kind"] == 0]
-    tree = cKDTree(pos)
-    d = tree.query(pos, k=2)[0][:, 1]
-    count = tree.query_ball_point(pos, 2.0 * sim.params.h, return_length=True)
-    d = d[count >= np.median(count)]
-    return d.std() / d.mean(), float(np.median(d)) / sim.params.dp
+    """(coefficient of variation, median / dp) of the bulk spacing (sphdem.measures)."""
+    median, cv = bulk_spacing(sim.stepper.state, sim.params.h, sim.params.dp)
+    return cv, median
 
 
 def test_no_shifting_disorder(case, run_case):

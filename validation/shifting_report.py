@@ -10,10 +10,8 @@ report/shifting.png.
 """
 import argparse
 
-import numpy as np
-from scipy.spatial import cKDTree
-
 from common import case, plt, savefig, table, write_section
+from sphdem.measures import bulk_spacing
 from sphdem.run import run_case
 
 MODELS = ("none", "lind", "skillen")
@@ -25,16 +23,6 @@ CASES = {
 }
 
 
-def bulk_disorder(sim):
-    a = sim.stepper.state.arrays
-    pos = a["pos"][a["kind"] == 0]
-    tree = cKDTree(pos)
-    d = tree.query(pos, k=2)[0][:, 1]
-    count = tree.query_ball_point(pos, 2.0 * sim.params.h, return_length=True)
-    d = d[count >= np.median(count)]
-    return float(np.median(d) / sim.params.dp), float(d.std() / d.mean())
-
-
 def main(quick):
     rows = []
     for label, (name, key, levels, field, fixed) in CASES.items():
@@ -42,7 +30,7 @@ def main(quick):
             for model in MODELS:
                 s, sim = run_case(case(name), dict(fixed, shifting=model, **{key: n}),
                                   progress=False)
-                med, cv = bulk_disorder(sim)
+                med, cv = bulk_spacing(sim.stepper.state, sim.params.h, sim.params.dp)
                 rows.append({"case": label, "resolution": n, "shifting": model,
                              "error": s.get(field), "wall_seconds": s["wall_seconds"],
                              "median_spacing": med, "spacing_cv": cv, "status": s["status"]})
