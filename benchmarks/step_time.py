@@ -39,9 +39,12 @@ def main():
     params, state, _ = build(module.build(apply_overrides(module.PARAMS, {})))
     numba.set_num_threads(args.threads)
     if args.checkpoint:
-        arrays, t, step, _ = read_checkpoint(args.checkpoint)
+        got = read_checkpoint(args.checkpoint)   # older checkouts return no body table
+        arrays, t, step = got[:3]
         state.arrays = {k: np.ascontiguousarray(v.astype(state.arrays[k].dtype))
                         for k, v in arrays.items() if k in state.arrays}
+        if len(got) > 4 and got[4]:
+            state.bodies = got[4]
         state.time, state.step = t, step
     stepper = Stepper(params, state)
     for _ in range(3):

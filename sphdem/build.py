@@ -1,10 +1,13 @@
 """Scene -> State: lays the particles, checks the geometry, chooses c0 and the time-step
-parameters. What the scene does not declare costs nothing: no walls -> no wall arrays in
-the passes, no mDBC walls -> no mDBC pass."""
+parameters, fills the body table (walls, then grains). What the scene does not declare
+costs nothing: no walls -> no wall arrays in the passes, no mDBC walls -> no mDBC pass, no
+grains -> no body arrays and no body pass."""
 import math
 
 import numpy as np
 
+from .bodies import rigid
+from .bodies.shapes import check_resolvable, grain_particles
 from .fluid.eos import density_from_pressure, tait_b
 from .geometry import SceneError, fill_region, project, wall_particles
 from .kinds import FLUID, WALL_DBC, WALL_MDBC
@@ -56,7 +59,7 @@ def build(scene):
     pcols = _periodic_columns(scene)
 
     # fluid
-    fpos, fvel = [], []
+    fpos, fvel = [np.zeros((0, dim))], [np.zeros((0, dim))]
     for i, region in enumerate(scene.fluid_regions):
         shape = region.shape.bind(dim)
         pts = fill_region(shape, dp, origin, pcols)
@@ -69,6 +72,14 @@ def build(scene):
     fvel = np.concatenate(fvel)
     keep = _unique_rows(fpos, dp, origin)
     fpos, fvel = fpos[keep], fvel[keep]
+
+    # grains: their particles in the lab frame, fluid inside them removed
+    grains = _build_grains(scene, origin)
+    if grains is not None:
+        fluid_out = np.ones(len(fpos), dtype=bool)
+        for g in grains["list"]:
+            fluid_out &= g["signed_distance"](fpos) >= 0.0
+        fpos, fvel = fpos[fluid_out], fvel[fluid_out]
 
     # walls
     wpos, wnorm, wid, wkind, wslip = [], [], [], [], []
@@ -108,6 +119,14 @@ def build(scene):
         wid = np.zeros(0, np.int32)
         wkind = np.zeros(0, np.int8)
         wslip = np.zeros(0, np.uint8)
+    n_walls = len(scene.walls)
+    if grains is not None:
+        _check_grain_overlaps(scene, grains, bound)
+        wpos = np.concatenate([wpos, grains["pos"]])
+        wnorm = np.concatenate([wnorm, grains["normal"]])
+        wid = np.concatenate([wid, grains["body"] + n_walls])
+        wkind = np.concatenate([wkind, grains["kind"]])
+        wslip = np.concatenate([wslip, grains["slip"]])
 
     # domain
     allpos = np.concatenate([fpos, wpos])
@@ -142,8 +161,9 @@ def build(scene):
     # sound speed
     fluid = scene.fluid
     # each wall particle's surface point is halfway to its ghost node (normal = 2 x that)
-    info = choose_sound_speed(scene, fpos, gravity, body, periodic,
-                              wall_surface=wpos + 0.5 * wnorm)
+    info = choose_sound_speed(scene, fpos if len(fpos) else wpos, gravity, body, periodic,
+                              wall_surface=wpos + 0.5 * wnorm,
+                              grain_speed=_grain_speeds(scene, grains))
     c0 = info["c0"]
     b = tait_b(c0, fluid.rho0, fluid.gamma)
 
@@ -154,7 +174,7 @@ def build(scene):
     g_np = (np.where(periodic, 0.0, gravity) if scene.hydrostatic_gravity is None
             else project(scene.hydrostatic_gravity, dim))
     gn = np.linalg.norm(g_np)
-    if gn > 0:
+    if gn > 0 and len(fpos):
         down = g_np / gn
         top = float((fpos @ down).min())
         depth_f = fpos @ down - top
@@ -173,6 +193,16 @@ def build(scene):
     normal = np.concatenate([np.zeros((n_f, dim)), wnorm])
     noslip = np.concatenate([np.zeros(n_f, np.uint8), wslip])
     state = new_state(pos, vel, rho, mass, kind, wall_id, normal, noslip)
+    state.bodies = rigid.new_body_table(max(n_walls, 1))
+    body_external = None
+    prescribed = ()
+    if grains is not None:
+        n_grain_particles = len(grains["pos"])
+        state.arrays["offset"] = np.zeros((n_f + n_w, dim))
+        state.arrays["normal_body"] = np.zeros((n_f + n_w, dim))
+        state.arrays["offset"][n_f + n_w - n_grain_particles:] = grains["offset"]
+        state.arrays["normal_body"][n_f + n_w - n_grain_particles:] = grains["normal_body"]
+        state.bodies, body_external, prescribed = _body_table(scene, grains, n_walls)
 
     nu = fluid.nu if scene.viscosity in ("laminar", "laminar+artificial",
                                          "laminar_renormalised") else 0.0
@@ -195,20 +225,25 @@ def build(scene):
         renormalised_laplacian=scene.viscosity == "laminar_renormalised",
         visc_lambda=scene.visc_lambda, dt_viscous=scene.dt_viscous, dt_fixed=scene.dt_fixed,
         density_band=scene.density_band, wall_velocity=wall_vel,
-        wall_surface_velocity=wall_surface)
-    info.update(n_fluid=n_f, n_wall=n_w, n_particles=n_f + n_w, h=h, dp=dp, dim=dim,
+        wall_surface_velocity=wall_surface,
+        body_names=tuple(w.name for w in scene.walls) + tuple(g.name for g in scene.grains),
+        body_external=body_external, body_prescribed=prescribed)
+    n_g = 0 if grains is None else len(grains["pos"])
+    info.update(n_fluid=n_f, n_wall=n_w - n_g, n_grain_particles=n_g,
+                n_grains=len(scene.grains), n_particles=n_f + n_w, h=h, dp=dp, dim=dim,
                 domain_lo=dlo.tolist(), domain_hi=dhi.tolist(),
                 wall_layers={w.name: wall_layers(scene, w) for w in scene.walls})
     # resolution: particles across the fluid's thinnest non-periodic extent (periodic
     # axes have no edge to resolve; all axes where every one is periodic)
     MIN_PARTICLES_ACROSS = 10
     names = ("x", "z") if dim == 2 else ("x", "y", "z")
-    across = np.round((fpos.max(axis=0) - fpos.min(axis=0)) / dp).astype(int) + 1
+    extent = (fpos.max(axis=0) - fpos.min(axis=0)) if n_f else np.zeros(dim)
+    across = np.round(extent / dp).astype(int) + 1
     cols = [k for k in range(dim) if not periodic[k]] or list(range(dim))
     thin = min(cols, key=lambda k: across[k])
     n_across = int(across[thin])
     info["warnings"] = []
-    if n_across < MIN_PARTICLES_ACROSS:
+    if n_across < MIN_PARTICLES_ACROSS and n_f:
         info["warnings"].append(
             f"the fluid is only {n_across} particles across along {names[thin]} "
             f"({n_across * dp:.4g} m at dp = {dp:.4g} m), under {MIN_PARTICLES_ACROSS}: "
@@ -226,6 +261,145 @@ def build(scene):
                 f"Verlet's leapfrog is unstable for diffusion (the Poiseuille and film "
                 f"validation runs went unstable with it): use integrator='symplectic'")
     return params, state, info
+
+
+def _build_grains(scene, origin):
+    """Each grain's particles (bodies/shapes.py) placed by its rigid transform, with
+    what the rest of the build needs; None for a scene without grains."""
+    if not scene.grains:
+        return None
+    dim, dp = scene.dim, scene.dp
+    depth = int(math.ceil(2.0 * scene.h / dp - 1e-9)) * dp   # the walls' 2h cover
+    cols = rigid.lab_columns(dim)
+    out = {"list": [], "pos": [], "normal": [], "offset": [], "normal_body": [], "body": [],
+           "kind": [], "slip": []}
+    start = 0
+    for i, g in enumerate(scene.grains):
+        where = f"grain '{g.name}'"
+        shape = g.shape.bind(dim) if hasattr(g.shape, "bind") else g.shape
+        if not hasattr(shape, "mass_properties"):
+            raise SceneError(f"{where}: shape {shape!r} is not a grain shape; use one from "
+                             f"sphdem.bodies.shapes (Disk, Ellipse, Polygon in 2D; Sphere, "
+                             f"Ellipsoid, MeshGrain, boulder() in 3D)")
+        try:
+            check_resolvable(shape, dp)
+        except SceneError as exc:
+            raise SceneError(f"{where}: {exc}") from None
+        density = g.density if g.density is not None else scene.fluid.rho0
+        mass, com, inertia = shape.mass_properties(density)
+        try:
+            q = rigid.quaternion(g.orientation, dim)
+        except ValueError as exc:
+            raise SceneError(f"{where} {exc}") from None
+        R = np.zeros((1, 3, 3))
+        rigid.rotations(q[None], R)
+        R2 = R[0][np.ix_(cols, cols)]           # the in-plane block in 2D
+        centre = project(g.position, dim)
+        offset, normal_body = grain_particles(shape, dp, depth)
+        pos = centre + offset @ R2.T
+        com = np.asarray(com, float)
+
+        def signed_distance(p, shape=shape, centre=centre, R2=R2, com=com):
+            return shape.signed_distance((p - centre) @ R2 + com)
+
+        out["list"].append({"name": g.name, "shape": shape, "mass": mass, "com": com,
+                            "inertia": np.asarray(inertia, float), "quat": q,
+                            "volume": mass / density, "signed_distance": signed_distance,
+                            "grain": g, "span": (start, start + len(pos)),
+                            "reach": float(np.linalg.norm(offset, axis=1).max())})
+        start += len(pos)
+        out["pos"].append(pos)
+        out["normal"].append(normal_body @ R2.T)
+        out["offset"].append(offset)
+        out["normal_body"].append(normal_body)
+        out["body"].append(np.full(len(pos), i, np.int32))
+        out["kind"].append(np.full(len(pos), WALL_MDBC if g.model == "mdbc" else WALL_DBC,
+                                   np.int8))
+        out["slip"].append(np.full(len(pos), 1 if g.slip == "noslip" else 0, np.uint8))
+    for k in ("pos", "normal", "offset", "normal_body", "body", "kind", "slip"):
+        out[k] = np.concatenate(out[k])
+    return out
+
+
+def _check_grain_overlaps(scene, grains, wall_shapes):
+    """Grains may touch but not overlap walls or each other at the start: their particles
+    would sit inside another solid, and the contact model (or SPH) would blow them apart."""
+    for i, g in enumerate(grains["list"]):
+        a, b = g["span"]
+        pts = grains["pos"][a:b]
+        for wall, shape in zip(scene.walls, wall_shapes):
+            inside = shape.signed_distance(pts) < 0.0
+            if inside.any():
+                raise SceneError(f"grain '{g['name']}' overlaps wall '{wall.name}' at the start "
+                                 f"({int(inside.sum())} of its particles are inside the wall, "
+                                 f"e.g. at {np.round(pts[inside][0], 6).tolist()}): move the "
+                                 f"grain (its centre of mass is its position) clear of the wall")
+        for j, other in enumerate(grains["list"]):
+            if j <= i:
+                continue
+            inside = other["signed_distance"](pts) < 0.0
+            if inside.any():
+                raise SceneError(f"grains '{g['name']}' and '{other['name']}' overlap at the "
+                                 f"start ({int(inside.sum())} particles of the first lie "
+                                 f"inside the second): place them apart")
+
+
+def _grain_speeds(scene, grains):
+    """Largest surface speed of each grain over the run (initial, or prescribed)."""
+    if grains is None:
+        return 0.0
+    speeds = [0.0]
+    for g in grains["list"]:
+        grain, reach = g["grain"], g["reach"]
+        times = np.linspace(0.0, scene.t_end, 11) if grain.motion == "prescribed" else [0.0]
+        for t in times:
+            speeds.append(float(np.linalg.norm(grain.velocity_at(t))
+                                + np.linalg.norm(grain.angular_velocity_at(t)) * reach))
+    return max(speeds)
+
+
+def _body_table(scene, grains, n_walls):
+    """The body table (walls' rows first, motionless), the grains' constant external
+    force and the prescribed grains' motion functions."""
+    dim = scene.dim
+    nb = n_walls + len(grains["list"])
+    table = rigid.new_body_table(nb)
+    external = np.zeros((nb, 3))
+    gravity = np.asarray(scene.gravity, float).copy()
+    body_force = np.asarray(scene.body_force, float).copy()
+    if dim == 2:
+        gravity[1] = body_force[1] = 0.0
+    prescribed = []
+    for k, g in enumerate(grains["list"]):
+        row = n_walls + k
+        grain = g["grain"]
+        table["centre"][row] = np.asarray(grain.position, float) * (
+            [1.0, 0.0, 1.0] if dim == 2 else 1.0)
+        table["quat"][row] = g["quat"]
+        table["vel"][row] = grain.velocity_at(0.0) * ([1.0, 0.0, 1.0] if dim == 2 else 1.0)
+        table["omega"][row] = grain.angular_velocity_at(0.0)
+        table["mass"][row] = g["mass"]
+        table["volume"][row] = g["volume"]
+        table["inertia"][row] = g["inertia"]
+        table["rigid"][row] = 1
+        table["free"][row] = 1 if grain.motion == "free" else 0
+        # gravity, and the pressure gradient a periodic body force stands for (rho0 f per
+        # unit volume, Archimedes' share of a driven channel)
+        external[row] = g["mass"] * gravity + scene.fluid.rho0 * g["volume"] * body_force
+        if grain.motion == "prescribed":
+            prescribed.append((row, _vector_fn(grain.velocity, dim),
+                               _vector_fn(grain.angular_velocity, 3)))
+    table["angmom"][:] = rigid.angular_momentum(table["quat"], table["inertia"], table["omega"])
+    return table, external, tuple(prescribed)
+
+
+def _vector_fn(declared, dim):
+    """t -> lab 3-vector (y zeroed in 2D) of a 3-vector or callable."""
+    mask = np.array([1.0, 0.0, 1.0]) if dim == 2 else np.ones(3)
+    if callable(declared):
+        return lambda t: np.asarray(declared(t), float) * mask
+    value = np.asarray(declared, float) * mask
+    return lambda t: value
 
 
 def _wall_velocity_fn(declared, at, dim):
@@ -261,7 +435,8 @@ def _check_walls_in_domain(scene, wpos, wid, dlo, dhi, periodic):
         f"far beyond the wall surface, or set scene.domain = None to choose it automatically")
 
 
-def choose_sound_speed(scene, fpos, gravity, body, periodic, wall_surface=None):
+def choose_sound_speed(scene, fpos, gravity, body, periodic, wall_surface=None,
+                       grain_speed=0.0):
     """c0 = max(10 U, sqrt(nu U/(L delta)), sqrt(F L/delta)), delta = 0.01 (Morris et al.
     1997), with U the velocity scale and L the length scale; a given c0 must be >= 10 U.
 
@@ -303,6 +478,7 @@ def choose_sound_speed(scene, fpos, gravity, body, periodic, wall_surface=None):
         speeds = [np.linalg.norm(w.velocity_at(t) + w.surface_velocity_at(t)) for w in scene.walls
                   for t in np.linspace(0.0, scene.t_end, 11)]
         candidates["walls"] = max(speeds, default=0.0)
+        candidates["grains"] = float(grain_speed)
         candidates["initial"] = max((np.linalg.norm(r.velocity) for r in scene.fluid_regions),
                                     default=0.0)
         source = max(candidates, key=candidates.get)

@@ -21,13 +21,18 @@ from .kinds import WALL_DBC
 
 
 @njit(cache=True, parallel=True)
-def set_solid_velocity(first, last, wall_id, motion, surface, set_motion, vel, vel_visc):
-    """Solid particles first .. last - 1: vel = the motion of their wall (if set_motion),
-    vel_visc = the velocity of its surface (motion + sliding surface velocity), which DBC
-    walls show the viscous term (mDBC overwrites vel_visc of the walls it treats)."""
+def set_solid_velocity(first, last, wall_id, rigid, motion, surface, set_motion, vel,
+                       vel_visc):
+    """Solid particles first .. last - 1 of walls (bodies not `rigid`): vel = the motion
+    of their wall (if set_motion), vel_visc = the velocity of its surface (motion +
+    sliding surface velocity), which DBC walls show the viscous term (mDBC overwrites
+    vel_visc of the walls it treats). Rigid bodies' particles are placed by
+    bodies/rigid.py."""
     dim = vel.shape[1]
     for i in prange(first, last):
         w = wall_id[i]
+        if rigid[w]:
+            continue
         for k in range(dim):
             if set_motion:
                 vel[i, k] = motion[w, k]
@@ -74,11 +79,14 @@ def corrector(pos, vel, rho, acc, drho, dt, pos_n, vel_n, rho_n, bounds):
 
 
 @njit(cache=True, parallel=True)
-def solid_predictor(first, last, pos, vel, dt, pos_n, vel_n):
-    """Prescribed-motion solids first .. last - 1: r^{n+1/2} = r^n + dt/2 v^n, keeping r^n
-    and v^n (dt = 2 x the step gives the Verlet update r^{n+1} = r^n + dt v^n)."""
+def solid_predictor(first, last, body, rigid, pos, vel, dt, pos_n, vel_n):
+    """Prescribed-motion walls' particles first .. last - 1 (bodies not `rigid`):
+    r^{n+1/2} = r^n + dt/2 v^n, keeping r^n and v^n (dt = 2 x the step gives the Verlet
+    update r^{n+1} = r^n + dt v^n)."""
     dim = pos.shape[1]
     for i in prange(first, last):
+        if rigid[body[i]]:
+            continue
         for k in range(dim):
             pos_n[i, k] = pos[i, k]
             vel_n[i, k] = vel[i, k]
@@ -86,10 +94,12 @@ def solid_predictor(first, last, pos, vel, dt, pos_n, vel_n):
 
 
 @njit(cache=True, parallel=True)
-def solid_corrector(first, last, pos, vel, dt, pos_n, vel_n):
+def solid_corrector(first, last, body, rigid, pos, vel, dt, pos_n, vel_n):
     """r^{n+1} = r^n + dt (v^n + v^{n+1})/2, with v^{n+1} already in vel."""
     dim = pos.shape[1]
     for i in prange(first, last):
+        if rigid[body[i]]:
+            continue
         for k in range(dim):
             pos[i, k] = pos_n[i, k] + 0.5 * dt * (vel_n[i, k] + vel[i, k])
 

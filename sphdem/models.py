@@ -57,6 +57,15 @@ REGISTRY = {
         "mdbc": Model("mdbc", "modified DBC: density and velocity from mirrored ghost nodes",
                       "English et al. 2022 Comp. Part. Mech. 9:1"),
     },
+    "motion": {
+        "free": Model("free", "rigid grain moved by the fluid's force and torque and gravity "
+                      "(Newton-Euler with quaternions)", "METHOD.md section 8"),
+        "fixed": Model("fixed", "rigid grain held in place (an obstacle; its fluid force "
+                       "and torque are still recorded)", "-"),
+        "prescribed": Model("prescribed", "rigid grain following the given velocity and "
+                            "angular velocity (3-vectors or callables of t): a paddle, a gate",
+                            "-"),
+    },
     "slip": {
         "noslip": Model("noslip", "v_b = 2 v_wall - v_ghost in the viscous term (mDBC)",
                         "English et al. 2022"),
@@ -67,7 +76,7 @@ REGISTRY = {
 
 DEFAULTS = {"viscosity": "laminar", "diffusion": "fourtakas", "shifting": "none",
             "integrator": "symplectic",
-            "wall": "mdbc", "slip": "noslip"}
+            "wall": "mdbc", "slip": "noslip", "motion": "free"}
 
 
 def check(category, name, where=None):

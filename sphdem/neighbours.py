@@ -268,6 +268,31 @@ def reorder(arrays, order, buffers):
     return out, spare
 
 
+# -- periodic images of one coordinate ----------------------------------------------------
+
+@njit(cache=True, inline="always")
+def min_image(d, k, periodic, lo, hi):
+    """The separation d along column k, as its nearest periodic image."""
+    if periodic[k]:
+        length = hi[k] - lo[k]
+        if d > 0.5 * length:
+            return d - length
+        if d < -0.5 * length:
+            return d + length
+    return d
+
+
+@njit(cache=True, inline="always")
+def wrap_coordinate(x, k, periodic, lo, hi):
+    """The coordinate x along column k, wrapped into [lo, hi) if that axis is periodic."""
+    if periodic[k]:
+        if x >= hi[k]:
+            return x - (hi[k] - lo[k])
+        if x < lo[k]:
+            return x + (hi[k] - lo[k])
+    return x
+
+
 # -- which solids see fluid, and how to split a pass between threads ------------------------
 
 def uniform_bounds(n, nchunks):

@@ -175,7 +175,7 @@ class Simulation:
                 "n_particles": self.stepper.state.n}
 
     def _restore(self, directory):
-        arrays, t, step, book = read_restart(directory)
+        arrays, t, step, book, bodies = read_restart(directory)
         check_restart_case(directory, book, self.case_name)
         st = self.stepper.state
         if arrays["pos"].shape != st.arrays["pos"].shape:
@@ -204,6 +204,7 @@ class Simulation:
                              f"left to run; to continue, raise the end time past the "
                              f"checkpoint: {how}")
         st.arrays = {k: np.ascontiguousarray(v.astype(st.arrays[k].dtype)) for k, v in arrays.items()}
+        st.bodies = {k: np.ascontiguousarray(v.astype(st.bodies[k].dtype)) for k, v in bodies.items()}
         st.time, st.step = t, step
         self.frame = book["frame"]
         self.pvd = {k: [tuple(e) for e in v] for k, v in book["pvd"].items()}

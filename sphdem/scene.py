@@ -68,6 +68,30 @@ def _vector_at(v, t):
 
 
 @dataclass
+class Grain:
+    """A rigid body in the fluid (METHOD.md section 8): `shape` from bodies/shapes.py in
+    its body frame, placed with its centre of mass at `position` and rotated by
+    `orientation` (2D: an angle in radians about y; a quaternion (w, x, y, z) in 2D or
+    3D)."""
+    shape: object
+    name: str
+    density: float | None
+    position: tuple
+    orientation: object
+    velocity: object          # 3-vector; with motion 'prescribed' also a callable t -> 3-vector
+    angular_velocity: object  # 3-vector (2D: about y, (0, w, 0)); likewise
+    motion: str = "free"
+    model: str = "mdbc"
+    slip: str = "noslip"
+
+    def velocity_at(self, t):
+        return _vector_at(self.velocity, t)
+
+    def angular_velocity_at(self, t):
+        return _vector_at(self.angular_velocity, t)
+
+
+@dataclass
 class Probe:
     name: str
     kind: str                  # "point", "line", "front", "surface"
@@ -115,6 +139,7 @@ class Scene:
         self.origin = np.asarray(origin, float)
         self.fluid_regions = []
         self.walls = []
+        self.grains = []
         self.periodic = {}          # axis name -> (lo, hi)
         self.domain = None          # (lo, hi) 3-vectors, or None: chosen (class docstring)
         self.viscosity = models.DEFAULTS["viscosity"]
@@ -155,6 +180,26 @@ class Scene:
         name = name or f"wall{len(self.walls)}"
         self.walls.append(Wall(shape, name, model or models.DEFAULTS["wall"], slip, velocity,
                                layers, surface_velocity))
+        return self
+
+    def add_grain(self, shape, density=None, position=(0.0, 0.0, 0.0), orientation=0.0,
+                  velocity=(0.0, 0.0, 0.0), angular_velocity=(0.0, 0.0, 0.0), name=None,
+                  motion=None, model=None, slip="noslip"):
+        """A rigid grain of `shape` (sphdem.bodies.shapes: Disk, Ellipse, Polygon in 2D;
+        Sphere, Ellipsoid, MeshGrain, boulder() in 3D) and `density` (kg/m^3), its centre
+        of mass at `position` (3-vector), rotated by `orientation` (2D: angle in radians
+        about y; or a quaternion (w, x, y, z)), with initial `velocity` and
+        `angular_velocity` (3-vectors; in 2D the rotation is about y: (0, w, 0)).
+
+        motion: 'free' (default: moved by the fluid and gravity), 'fixed' (an obstacle)
+        or 'prescribed' (follows velocity and angular_velocity, which may be callables of
+        t). Fluid particles inside the grain are removed at build. Its surface is
+        no-slip mDBC by default (model='dbc' or slip='freeslip' otherwise)."""
+        name = name or f"grain{len(self.grains)}"
+        self.grains.append(Grain(shape, name, density, tuple(np.asarray(position, float)),
+                                 orientation, velocity, angular_velocity,
+                                 motion or models.DEFAULTS["motion"],
+                                 model or models.DEFAULTS["wall"], slip))
         return self
 
     def set_hydrostatic_normal_to(self, bed_normal):
@@ -217,6 +262,37 @@ class Scene:
         return {0: 0, 2: 1}.get(axis)
 
     # -- validation ---------------------------------------------------------------
+    def _validate_grain(self, g):
+        where = f"grain '{g.name}'"
+        models.check("motion", g.motion, f"{where} motion")
+        models.check("wall", g.model, f"{where} model")
+        models.check("slip", g.slip, f"{where} slip")
+        if g.motion == "free":
+            if g.density is None or not (isinstance(g.density, (int, float))
+                                         and math.isfinite(g.density) and g.density > 0):
+                raise SceneError(f"{where} density={g.density!r}: a free grain needs a positive "
+                                 f"density in kg/m^3 (e.g. density=2650 for quartz sand)")
+        elif g.density is not None and not g.density > 0:
+            raise SceneError(f"{where} density={g.density!r}: must be > 0 (or None)")
+        if g.motion != "prescribed":
+            for label, v in (("velocity", g.velocity), ("angular_velocity", g.angular_velocity)):
+                if callable(v):
+                    raise SceneError(f"{where} {label} is a function of time, which only a "
+                                     f"grain with motion='prescribed' follows")
+        if g.motion == "fixed" and (np.any(g.velocity_at(0.0)) or np.any(g.angular_velocity_at(0.0))):
+            raise SceneError(f"{where}: motion='fixed' with a non-zero velocity or angular "
+                             f"velocity; use motion='prescribed' to move it")
+        p = np.asarray(g.position, float)
+        if p.size != 3 or not np.all(np.isfinite(p)):
+            raise SceneError(f"{where} position={list(g.position)}: a finite 3-vector (x, y, z)")
+        for label in ("velocity", "angular_velocity"):
+            v = getattr(g, f"{label}_at")(0.0)
+            if v.size != 3 or not np.all(np.isfinite(v)):
+                raise SceneError(f"{where} {label}={v.tolist()}: a finite 3-vector (x, y, z)")
+            if self.dim == 2 and label == "angular_velocity" and (v[0] or v[2]):
+                raise SceneError(f"{where} angular_velocity={v.tolist()}: a 2D grain rotates "
+                                 f"about y only; give (0, w, 0)")
+
     def validate(self):
         if self.dim not in (2, 3):
             raise SceneError(f"dim={self.dim}: use 2 (x-z plane) or 3")
@@ -252,7 +328,19 @@ class Scene:
             models.check("slip", w.slip, f"wall '{w.name}' slip")
             if w.layers is not None and w.layers < 1:
                 raise SceneError(f"wall '{w.name}' layers={w.layers}: need at least 1")
-        if not self.fluid_regions:
+        names = [w.name for w in self.walls] + [g.name for g in self.grains]
+        twice = sorted({n for n in names if names.count(n) > 1})
+        if twice:
+            raise SceneError(f"body names {twice} are used twice: give each wall and grain "
+                             f"its own name")
+        for g in self.grains:
+            self._validate_grain(g)
+        moving = [g.name for g in self.grains if g.motion != "fixed"]
+        if moving and self.integrator != "symplectic":
+            raise SceneError(f"integrator={self.integrator!r} with moving grains {moving[:3]}: "
+                             f"grains are advanced in both stages of the symplectic scheme; "
+                             f"use integrator='symplectic'")
+        if not self.fluid_regions and not self.grains:
             raise SceneError("the scene has no fluid: add a region with scene.add_fluid(shape)")
         if not self.t_end > 0:
             raise SceneError(f"t_end={self.t_end}: must be > 0")

@@ -6,14 +6,18 @@ space.
 Persistent per-particle arrays (all reordered together):
   pos (N, dim), vel (N, dim), vel_visc (N, dim), rho (N), mass (N), kind (N, int8),
   pid (N, int64: stable particle id), wall_id (N, int32: -1 for fluid),
-  normal (N, dim: vector from a wall particle to its ghost node), noslip (N, uint8).
+  normal (N, dim: vector from a wall particle to its ghost node), noslip (N, uint8);
+  with rigid bodies (grains) also offset and normal_body (N, dim: a solid particle's
+  position and normal in its body's frame, relative to the centre of mass).
+`wall_id` is the particle's body: a row of the body table `bodies` (bodies/rigid.py),
+walls first, then grains. The body table is part of the state (checkpointed).
 """
 from dataclasses import dataclass, field
 
 import numpy as np
 
 PERSISTENT = ("pos", "vel", "vel_visc", "rho", "mass", "kind", "pid", "wall_id",
-              "normal", "noslip")
+              "normal", "noslip", "offset", "normal_body")
 
 
 @dataclass
@@ -22,6 +26,7 @@ class State:
     time: float = 0.0
     step: int = 0
     extra: dict = field(default_factory=dict)
+    bodies: dict = field(default_factory=dict)
 
     def __getattr__(self, name):
         arrays = self.__dict__.get("arrays")
@@ -39,7 +44,7 @@ class State:
 
     def copy(self):
         return State({k: v.copy() for k, v in self.arrays.items()}, self.time, self.step,
-                     dict(self.extra))
+                     dict(self.extra), {k: v.copy() for k, v in self.bodies.items()})
 
     def by_pid(self, name):
         """The array `name` in particle-id order (independent of the cell sort)."""

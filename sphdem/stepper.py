@@ -8,7 +8,9 @@ Schemes (by name, `StepParams.integrator`):
   verlet (Verlet 1967 with an Euler step every `verlet_euler_every` steps; Monaghan 1992,
     DualSPHysics's default), one force evaluation:
     sort -> rates(n) -> dt -> update -> shifting -> check
-where rates = [prescribed wall velocity -> mDBC -> EOS -> pair pass]. The neighbour cells
+where rates = [prescribed wall velocity -> mDBC -> EOS -> pair pass -> body forces]; with
+rigid bodies (grains), predictor and corrector also advance the bodies (bodies/rigid.py)
+with that stage's force and torque and place their particles. The neighbour cells
 are built once per step at r^n and reused at r^{n+1/2}; the cell size carries a margin
 (`CELL_MARGIN`) that covers the half-step displacement, which is checked. Rates computed
 by `Simulation.run` before the first step (for frame 0) are reused, not recomputed.
@@ -25,6 +27,8 @@ import numba
 import numpy as np
 
 from . import integrate as ig
+from .bodies import rigid
+from .bodies.coupling import sum_forces
 from .fluid.eos import pressure_pass
 from .fluid.interaction import Variant, make_pair_params, pair_pass
 from .kinds import FLUID, WALL_DBC, WALL_MDBC
@@ -86,6 +90,13 @@ class StepParams:
     integrator: str = "symplectic"
     renormalised_laplacian: bool = False   # viscosity 'laminar_renormalised'
     verlet_euler_every: int = 40   # DualSPHysics's VerletSteps default
+    # bodies after the walls (grains): names, and per body the constant external force
+    # (nb, 3) (gravity, and the body force's pressure-gradient share rho0 V f)
+    body_names: tuple = ()
+    body_external: np.ndarray = None
+    # prescribed grains: (body row, t -> (3,) velocity or None, t -> (3,) angular velocity
+    # or None)
+    body_prescribed: tuple = ()
 
     @property
     def variant(self):
@@ -147,10 +158,11 @@ class Stepper:
         self.work = np.ones(n, dtype=np.int64)
         self.chunk_max = np.zeros((0, 2))   # per-thread maxima of the last pair pass
         self._cum_work = np.zeros(n, dtype=np.int64)
-        self.n_walls = max(len(p.wall_velocity), 1)
+        self._init_bodies()
         self.has_mdbc = bool(np.any(kind == WALL_MDBC))
         self.has_dbc = bool(np.any(kind == WALL_DBC))
-        self.solids_move = any(f is not None for f in p.wall_velocity) and n_solid > 0
+        self.walls_move = any(f is not None for f in p.wall_velocity) and n_solid > 0
+        self.solids_move = self.walls_move or self.bodies_move
         self.surfaces_slide = any(f is not None for f in p.wall_surface_velocity) and n_solid > 0
         self._solids_sorted = False
         self._solid_order_identity = False
@@ -168,14 +180,113 @@ class Stepper:
         self.mach = {"max_mach": 0.0, "steps_over": 0, "first_time": None,
                      "max_particles_over": 0, "consecutive": 0}
         self.timings = {"neighbours": 0.0, "interaction": 0.0, "integration": 0.0}
-        self._surface_table = np.zeros((self.n_walls, dim))
-        if self.surfaces_slide and not self.solids_move:
+        if self.has_grains:
+            self.timings["bodies"] = 0.0   # force sums, Newton-Euler, particle placement
+        self._surface_table = np.zeros((self.n_bodies, dim))
+        if self.surfaces_slide and not self.walls_move:
             self._set_solid_velocity(state.time)   # DBC walls show it from the start
+        if self.has_grains:
+            self._place_bodies()
+
+    def _init_bodies(self):
+        """The body table's work space. Walls only: a table of motionless rows."""
+        st, p = self.state, self.p
+        n_walls = len(p.wall_velocity)
+        if not st.bodies:
+            st.bodies = rigid.new_body_table(max(n_walls, 1))
+        b = st.bodies
+        self.n_bodies = nb = b["centre"].shape[0]
+        self.rigid_rows = b["rigid"].astype(bool)
+        self.has_grains = bool(self.rigid_rows.any())
+        moving = np.flatnonzero(self.rigid_rows & ((b["free"] > 0) | self._prescribed_mask()))
+        self.moving_bodies = moving.astype(np.int64)
+        self.bodies_move = moving.size > 0
+        if self.bodies_move and p.integrator != "symplectic":
+            raise ValueError(f"integrator={p.integrator!r} with moving grains: grains are "
+                             f"advanced in both stages of the symplectic scheme; use "
+                             f"integrator='symplectic'")
+        self.body_cols = rigid.lab_columns(p.dim)
+        self.body_rot = np.zeros((nb, 3, 3))
+        self.inv_inertia = np.linalg.inv(b["inertia"])
+        self.body_state_n = {k: np.zeros((nb, b[k].shape[1])) for k in
+                             ("centre", "quat", "vel", "angmom", "omega")}
+        self.external = (np.zeros((nb, 3)) if p.body_external is None
+                         else np.asarray(p.body_external, float))
+        self._force_buf = np.zeros((0, nb, 6))
+        self.periodic3 = np.zeros(3, dtype=np.bool_)
+        self.lo3, self.hi3 = np.zeros(3), np.zeros(3)
+        self.periodic3[self.body_cols] = self.grid.periodic
+        self.lo3[self.body_cols], self.hi3[self.body_cols] = self.grid.lo, self.grid.hi
+        # farthest particle from its body's centre: bounds the surface speed |omega| r
+        self.body_reach = np.zeros(nb)
+        if self.has_grains:
+            a = st.arrays
+            solid = slice(self.n_fluid, st.n)
+            r = np.linalg.norm(a["offset"][solid], axis=1)
+            np.maximum.at(self.body_reach, a["wall_id"][solid], r)
+
+    def _prescribed_mask(self):
+        mask = np.zeros(self.state.bodies["centre"].shape[0], dtype=bool)
+        for row, _, _ in self.p.body_prescribed:
+            mask[row] = True
+        return mask
+
+    def _set_prescribed(self, t):
+        """Prescribed grains take their declared velocity and angular velocity at t."""
+        b = self.state.bodies
+        for row, velocity, angular in self.p.body_prescribed:
+            if velocity is not None:
+                b["vel"][row] = velocity(t)
+            if angular is not None:
+                b["omega"][row] = angular(t)
+
+    def _place_bodies(self):
+        """Rigid bodies' particles from the table: position, velocity, normal."""
+        a, b = self.state.arrays, self.state.bodies
+        g = self.grid
+        rigid.rotations(b["quat"], self.body_rot)
+        rigid.place_rigid_particles(self.n_fluid, self.state.n, a["wall_id"], b["rigid"],
+                                    b["centre"], self.body_rot, b["vel"], b["omega"],
+                                    a["offset"], a["normal_body"], g.periodic, g.lo, g.hi,
+                                    a["pos"], a["vel"], a["vel_visc"], a["normal"])
+
+    def _advance_bodies(self, t, dt, stage):
+        """Bodies from the table's state to the next stage (rigid.py), then their
+        particles; prescribed grains take their velocities at the stage's end time."""
+        t0 = time.perf_counter()
+        b, n = self.state.bodies, self.body_state_n
+        if stage == "predictor":
+            rigid.bodies_predictor(self.moving_bodies, b["free"], dt, b["centre"], b["quat"],
+                                   b["vel"], b["omega"], b["angmom"], b["force"], b["torque"],
+                                   self.external, b["mass"], self.inv_inertia, n["centre"],
+                                   n["quat"], n["vel"], n["angmom"], n["omega"])
+            self._set_prescribed(t + 0.5 * dt)
+        else:
+            self._set_prescribed(t + dt)
+            rigid.bodies_corrector(self.moving_bodies, b["free"], dt, b["centre"], b["quat"],
+                                   b["vel"], b["omega"], b["angmom"], b["force"], b["torque"],
+                                   self.external, b["mass"], self.inv_inertia, n["centre"],
+                                   n["quat"], n["vel"], n["angmom"], self.periodic3,
+                                   self.lo3, self.hi3)
+        self._place_bodies()
+        self.timings["bodies"] += time.perf_counter() - t0
+
+    def bodies_max_speed(self):
+        """Largest speed of a moving body's particle: |V| + |omega| r_max."""
+        b = self.state.bodies
+        m = self.moving_bodies
+        if m.size == 0:
+            return 0.0
+        speed = (np.linalg.norm(b["vel"][m], axis=1)
+                 + np.linalg.norm(b["omega"][m], axis=1) * self.body_reach[m])
+        return float(speed.max())
 
     def state_replaced(self):
         """Call after the state's arrays were replaced (restart): re-sort everything."""
         self._solids_sorted = False
         self.rates_fresh = False
+        if self.has_grains:
+            self._place_bodies()
 
     # -- chunks -------------------------------------------------------------------
     def _chunks(self, n):
@@ -226,8 +337,8 @@ class Stepper:
         self.timings["neighbours"] += time.perf_counter() - t0
 
     def wall_velocities(self, t, functions=None):
-        """(n_walls, dim) table of the walls' motion at t (or of `functions`)."""
-        table = np.zeros((self.n_walls, self.p.dim))
+        """(n_bodies, dim) table of the walls' motion at t (or of `functions`)."""
+        table = np.zeros((self.n_bodies, self.p.dim))
         for i, f in enumerate(self.p.wall_velocity if functions is None else functions):
             if f is not None:
                 table[i] = f(t)
@@ -239,8 +350,9 @@ class Stepper:
         a = self.state.arrays
         motion = self.wall_velocities(t)
         self._surface_table = motion + self.wall_velocities(t, self.p.wall_surface_velocity)
-        ig.set_solid_velocity(self.n_fluid, self.state.n, a["wall_id"], motion,
-                              self._surface_table, self.solids_move, a["vel"], a["vel_visc"])
+        ig.set_solid_velocity(self.n_fluid, self.state.n, a["wall_id"],
+                              self.state.bodies["rigid"], motion, self._surface_table,
+                              self.walls_move, a["vel"], a["vel_visc"])
 
     def rates(self, t):
         """Everything the right-hand side needs at time t, then the pair pass."""
@@ -249,12 +361,17 @@ class Stepper:
         p = self.p
         g = self.grid
         nf = self.n_fluid
-        if self.solids_move or self.surfaces_slide:
+        b = self.state.bodies
+        if self.walls_move or self.surfaces_slide:
             self._set_solid_velocity(t)
+        if self.bodies_move:
+            # a grain's surface moves with the grain (the rotation is added per point)
+            self._surface_table[self.moving_bodies] = b["vel"][self.moving_bodies][:, self.body_cols]
         if self.n_active_mdbc:
             self._mdbc(a["pos"], a["vel"], a["vel_visc"], a["rho"], a["mass"], a["normal"],
-                       a["noslip"], a["wall_id"], self._surface_table, self.active_mdbc, self._chunks(self.n_active_mdbc),
-                       self.fluid_start, g.stencil, g.lo, g.hi, g.periodic, p.h, p.rho0)
+                       a["noslip"], a["wall_id"], self._surface_table, b["centre"], b["omega"],
+                       self.active_mdbc, self._chunks(self.n_active_mdbc), self.fluid_start,
+                       g.stencil, g.lo, g.hi, g.periodic, p.h, p.rho0)
         pressure_pass(a["rho"], p.rho0, p.tait_b, p.gamma, nf, self.active, self.n_active,
                       self.press, self.inv_rho)
         bounds = self._item_chunks()
@@ -267,6 +384,15 @@ class Stepper:
         self.force_evaluations += 1
         self.rates_fresh = True
         self.timings["interaction"] += time.perf_counter() - t0
+        if self.has_grains:
+            t1 = time.perf_counter()
+            bounds = self._chunks(self.n_active)
+            if self._force_buf.shape[0] != bounds.size - 1:
+                self._force_buf = np.zeros((bounds.size - 1, self.n_bodies, 6))
+            sum_forces(self.active, bounds, a["wall_id"], a["pos"], self.acc, a["mass"],
+                       b["centre"], g.periodic, g.lo, g.hi, self._force_buf, b["force"],
+                       b["torque"])
+            self.timings["bodies"] += time.perf_counter() - t1
 
     def time_step(self):
         """dt = C_CFL min(dt1, dt2, dt3) (supplement S.3-S.4); records the limiter."""
@@ -292,7 +418,7 @@ class Stepper:
     # -- one step ---------------------------------------------------------------
     def step(self):
         t0 = time.perf_counter()
-        passes0 = self.timings["neighbours"] + self.timings["interaction"]
+        passes0 = self._pass_seconds()
         t = self.state.time
         if not self.rates_fresh:
             self.sort()
@@ -308,9 +434,13 @@ class Stepper:
         else:
             self._symplectic(t, dt)
         self.rates_fresh = False
-        passes = self.timings["neighbours"] + self.timings["interaction"] - passes0
+        passes = self._pass_seconds() - passes0
         self.timings["integration"] += time.perf_counter() - t0 - passes
         return dt
+
+    def _pass_seconds(self):
+        tm = self.timings
+        return tm["neighbours"] + tm["interaction"] + tm.get("bodies", 0.0)
 
     def _symplectic(self, t, dt):
         st = self.state
@@ -324,15 +454,22 @@ class Stepper:
         if self.has_dbc:
             ig.dbc_density_predictor(a["kind"], a["rho"], self.drho, dt, self.rho_n,
                                      self.active, self.n_active)
-        vmax = math.sqrt(float(vmax2.max()))
-        if self.solids_move:
-            ig.solid_predictor(nf, n, a["pos"], a["vel"], dt, self.pos_n, self.vel_n)
+        vmax = math.sqrt(float(vmax2.max())) if vmax2.size else 0.0
+        if self.walls_move:
+            ig.solid_predictor(nf, n, a["wall_id"], st.bodies["rigid"], a["pos"], a["vel"], dt,
+                               self.pos_n, self.vel_n)
             vmax = max(vmax, float(np.linalg.norm(self.wall_velocities(t), axis=1).max()))
+        if self.bodies_move:
+            vmax = max(vmax, self.bodies_max_speed())
+            self._advance_bodies(t, dt, "predictor")
         self._check_half_step(0.5 * dt * vmax)
         self.rates(t + 0.5 * dt)
-        if self.solids_move:
+        if self.walls_move:
             self._set_solid_velocity(t + dt)
-            ig.solid_corrector(nf, n, a["pos"], a["vel"], dt, self.pos_n, self.vel_n)
+            ig.solid_corrector(nf, n, a["wall_id"], st.bodies["rigid"], a["pos"], a["vel"], dt,
+                               self.pos_n, self.vel_n)
+        if self.bodies_move:
+            self._advance_bodies(t, dt, "corrector")
         ig.corrector(a["pos"], a["vel"], a["rho"], self.acc, self.drho, dt, self.pos_n,
                      self.vel_n, self.rho_n, fb)
         if self.has_dbc:
@@ -353,9 +490,10 @@ class Stepper:
         if self.has_dbc:
             ig.dbc_density_verlet(a["kind"], a["rho"], self.drho, dt, euler, p.rho0,
                                   a["rho_prev"], self.active, self.n_active)
-        if self.solids_move:
+        if self.walls_move:
             # r^{n+1} = r^n + dt v^n; the velocity at n+1 is set by the next rates
-            ig.solid_predictor(nf, n, a["pos"], a["vel"], 2.0 * dt, self.pos_n, self.vel_n)
+            ig.solid_predictor(nf, n, a["wall_id"], st.bodies["rigid"], a["pos"], a["vel"],
+                               2.0 * dt, self.pos_n, self.vel_n)
         self._finish(t, dt, fb)
 
     def _finish(self, t, dt, fb):
@@ -419,10 +557,17 @@ class Stepper:
         solid = a["pos"][self.n_fluid:]
         out = np.any(((solid < p.domain_lo) | (solid > p.domain_hi)) & ~p.periodic, axis=1)
         if out.any():
-            wall = int(a["wall_id"][self.n_fluid:][out][0])
+            body = int(a["wall_id"][self.n_fluid:][out][0])
             mask = np.zeros(self.state.n, dtype=bool)
             mask[self.n_fluid:] = out
-            self._fail(f"moving wall {wall} left the domain ({int(out.sum())} of its particles "
+            if self.rigid_rows[body]:
+                name = self.p.body_names[body] if body < len(self.p.body_names) else body
+                centre = self.state.bodies["centre"][body][self.body_cols]
+                self._fail(f"grain '{name}' left the domain ({int(out.sum())} of its particles "
+                           f"are outside it; its centre is at {np.round(centre, 6).tolist()}); "
+                           f"enlarge scene.domain or keep the grain inside walls",
+                           "grain_left_domain", mask)
+            self._fail(f"moving wall {body} left the domain ({int(out.sum())} of its particles "
                        f"are outside it); enlarge scene.domain, or give the wall a "
                        f"surface_velocity instead if its surface should slide in place",
                        "wall_left_domain", mask)
@@ -486,11 +631,11 @@ class Stepper:
         raise SimulationUnstable(msg, diag)
 
     def wall_forces(self):
-        """Force of the fluid on each wall, (n_walls, dim), from the last stage's pair pass."""
+        """Force of the fluid on each body (walls first), (n_bodies, dim), from the last stage's pair pass."""
         a = self.state.arrays
         walls = a["kind"] != FLUID
-        out = np.zeros((self.n_walls, self.p.dim))
+        out = np.zeros((self.n_bodies, self.p.dim))
         f = self.acc[walls] * a["mass"][walls, None]
         for k in range(self.p.dim):
-            out[:, k] = np.bincount(a["wall_id"][walls], weights=f[:, k], minlength=self.n_walls)
+            out[:, k] = np.bincount(a["wall_id"][walls], weights=f[:, k], minlength=self.n_bodies)
         return out

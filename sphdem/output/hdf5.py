@@ -1,6 +1,6 @@
 """HDF5 output (h5py): one file per frame under frames/, and checkpoint.h5, the complete
 state from which `--restart` continues bit for bit (the arrays in their current cell
-order, time, step, and the run's own bookkeeping as JSON).
+order, time, step, the body table, and the run's own bookkeeping as JSON).
 
 A frame is for reading: its rows are in particle-id order (row i is the same particle in
 every frame, whatever the cell sort did), each physical dataset carries its SI unit in
@@ -69,11 +69,15 @@ def write_checkpoint(path, state, bookkeeping):
         g = f.create_group("arrays")
         for name, a in state.arrays.items():
             g.create_dataset(name, data=a)
+        if state.bodies:
+            g = f.create_group("bodies")
+            for name, a in state.bodies.items():
+                g.create_dataset(name, data=a)
     os.replace(tmp, path)
 
 
 def read_checkpoint(path):
-    """Returns (arrays dict, time, step, bookkeeping dict)."""
+    """Returns (arrays dict, time, step, bookkeeping dict, body table dict)."""
     if not os.path.exists(path):
         raise FileNotFoundError(f"no checkpoint at {path}: restart needs the DIR of an earlier "
                                 f"run that wrote at least one frame")
@@ -81,4 +85,6 @@ def read_checkpoint(path):
         if f.attrs.get("format") != FORMAT:
             raise ValueError(f"{path} is not an sphdem checkpoint ({FORMAT})")
         arrays = {k: np.array(v) for k, v in f["arrays"].items()}
-        return arrays, float(f.attrs["time"]), int(f.attrs["step"]), json.loads(f.attrs["bookkeeping"])
+        bodies = {k: np.array(v) for k, v in f["bodies"].items()} if "bodies" in f else {}
+        return (arrays, float(f.attrs["time"]), int(f.attrs["step"]),
+                json.loads(f.attrs["bookkeeping"]), bodies)

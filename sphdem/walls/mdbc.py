@@ -28,7 +28,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..kernels import wendland_alpha, wendland_f, wendland_w
-from ..neighbours import run_buffers, stencil_runs
+from ..neighbours import min_image, run_buffers, stencil_runs
 
 DET_MIN = 1e-3
 
@@ -74,24 +74,53 @@ def mdbc_pass(dim):
     nsys = dim + 1
 
     @njit(cache=True, parallel=True)
-    def mdbc_kernel(pos, vel, vel_visc, rho, mass, normal, noslip, wall_id, wall_surface,
-                    items, bounds, fluid_start, st, grid_lo, grid_hi, periodic, h, rho0):
+    def mdbc_kernel(pos, vel, vel_visc, rho, mass, normal, noslip, body, surface, centre,
+                    omega, items, bounds, fluid_start, st, grid_lo, grid_hi, periodic, h,
+                    rho0):
         """Update rho and vel_visc of the mDBC wall particles items[0 : bounds[-1]] from
         their ghost nodes; chunk c (one per thread) takes bounds[c] .. bounds[c+1] - 1.
-        wall_surface[w] is the velocity of wall w's surface (its motion plus any sliding
-        surface velocity, e.g. a conveyor belt)."""
+        The surface velocity at the ghost's surface point r_s = r_b + normal/2 is
+        surface[w] + omega[w] x (r_s - centre[w]) for body w: surface[w] is its motion
+        plus any sliding surface velocity (a conveyor belt), omega and centre (lab
+        3-vectors) its rotation (zero for walls), so a spinning grain's surface moves."""
         alpha = wendland_alpha(h, dim)
         cut2 = 4.0 * h * h
         for c in prange(bounds.size - 1):
             cell_lo, cell_hi, run_shift = run_buffers()
             m = np.empty((nsys, 2 * dim + 2))
+            v_wall = np.empty(dim)
             for k in range(bounds[c], bounds[c + 1]):
                 b = items[k]
+                _surface_velocity(b, body[b], dim, pos, normal, surface, centre, omega,
+                                  periodic, grid_lo, grid_hi, v_wall)
                 _mdbc_one(b, dim, nsys, pos, vel, vel_visc, rho, mass, normal, noslip,
-                          wall_surface[wall_id[b]], fluid_start, st, grid_lo, grid_hi, periodic, h, rho0, alpha, cut2,
-                          cell_lo, cell_hi, run_shift, m)
+                          v_wall, fluid_start, st, grid_lo, grid_hi, periodic, h, rho0,
+                          alpha, cut2, cell_lo, cell_hi, run_shift, m)
 
     return mdbc_kernel
+
+
+@njit(cache=True, inline="always")
+def _surface_velocity(b, w, dim, pos, normal, surface, centre, omega, periodic, lo, hi,
+                      v_wall):
+    """v_wall = surface[w] + omega[w] x (r_s - X_w), r_s = r_b + normal_b / 2."""
+    for k in range(dim):
+        v_wall[k] = surface[w, k]
+    w0, w1, w2 = omega[w, 0], omega[w, 1], omega[w, 2]
+    if w0 == 0.0 and w1 == 0.0 and w2 == 0.0:
+        return
+    if dim == 2:
+        d0 = min_image(pos[b, 0] + 0.5 * normal[b, 0] - centre[w, 0], 0, periodic, lo, hi)
+        d2 = min_image(pos[b, 1] + 0.5 * normal[b, 1] - centre[w, 2], 1, periodic, lo, hi)
+        v_wall[0] += w1 * d2
+        v_wall[1] -= w1 * d0
+    else:
+        d0 = min_image(pos[b, 0] + 0.5 * normal[b, 0] - centre[w, 0], 0, periodic, lo, hi)
+        d1 = min_image(pos[b, 1] + 0.5 * normal[b, 1] - centre[w, 1], 1, periodic, lo, hi)
+        d2 = min_image(pos[b, 2] + 0.5 * normal[b, 2] - centre[w, 2], 2, periodic, lo, hi)
+        v_wall[0] += w1 * d2 - w2 * d1
+        v_wall[1] += w2 * d0 - w0 * d2
+        v_wall[2] += w0 * d1 - w1 * d0
 
 
 @njit(cache=True, inline="always")

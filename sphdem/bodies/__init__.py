@@ -1,0 +1,1 @@
+"""Rigid bodies: the body table (walls and grains), grain shapes, Newton-Euler motion and the fluid-body coupling."""
