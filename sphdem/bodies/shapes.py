@@ -281,12 +281,14 @@ class Polygon(GrainShape):
         if np.array_equal(v[0], v[-1]):
             v = v[:-1]                                  # closed loop given: drop the repeat
         k = len(v)
-        e = np.roll(v, -1, axis=0) - v
+        b = np.roll(v, -1, axis=0)                      # edge i runs from v[i] to b[i]
+        e = b - v
         if k < 3 or np.any(np.all(e == 0, axis=1)):
             raise SceneError("Polygon vertices: repeated consecutive vertices (zero-length "
                              "edge); remove the duplicates")
         # an edge doubling back onto the previous one (a spike) is degenerate
-        spike = (_cross(e, np.roll(e, -1, axis=0)) == 0) & (np.einsum("ij,ij->i", e, np.roll(e, -1, axis=0)) < 0)
+        e1 = np.roll(e, -1, axis=0)
+        spike = (_cross(e, e1) == 0) & (np.einsum("ij,ij->i", e, e1) < 0)
         if spike.any():
             i = int(np.argmax(spike))
             raise SceneError(f"Polygon vertices: the outline doubles back at vertex {(i + 1) % k} "
@@ -295,7 +297,6 @@ class Polygon(GrainShape):
         i, j = np.triu_indices(k, 2)
         far = ~((i == 0) & (j == k - 1))
         i, j = i[far], j[far]
-        b = np.roll(v, -1, axis=0)
         bad = _segments_touch(v[i], b[i], v[j], b[j])
         if bad.any():
             raise SceneError(f"Polygon vertices: edges {i[bad][0]} and {j[bad][0]} intersect "
@@ -422,6 +423,10 @@ class MeshGrain(GrainShape):
                              f"outward (volume {mesh.volume:g}); fix with "
                              f"trimesh.repair.fix_normals(mesh)")
         self.mesh, self.source, self.scale = mesh, label or source, scale
+        # convex (boulders): inside = behind every face plane, far cheaper than ray tests
+        self._planes = (np.asarray(mesh.face_normals, float),
+                        np.einsum("ij,ij->i", mesh.face_normals, mesh.triangles[:, 0])
+                        ) if mesh.is_convex else None
 
     def bounds(self):
         b = self.mesh.bounds
@@ -432,7 +437,11 @@ class MeshGrain(GrainShape):
         if len(p) == 0:
             return np.empty(0), p.copy()
         cp, dist, _ = trimesh.proximity.closest_point(self.mesh, p)
-        inside = self.mesh.contains(p)
+        if self._planes is None:
+            inside = self.mesh.contains(p)
+        else:
+            n, off = self._planes
+            inside = np.max(p @ n.T - off, axis=1) < 0
         return np.where(inside, -dist, dist), cp
 
     def mass_properties(self, density):
