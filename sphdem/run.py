@@ -12,10 +12,13 @@ than 0.25 c0) and `mach` (stepper.mach) say what a completed run's figures can b
 for; an unstable run still writes its probe samples up to the failure.
 
 Every frame also refreshes frames.xdmf, the index through which ParaView opens the HDF5
-frames as one time series.
+frames as one time series. With grains, every probe sample appends their state to
+grains.h5 and every frame writes grains.csv and their surfaces (vtk/grains.pvd);
+summary.json lists their final state (output/grains.py).
 """
 import math
 import os
+import shutil
 import time
 import traceback
 from collections import Counter
@@ -28,6 +31,7 @@ from .geometry import SceneError
 from .kinds import FLUID
 from .output import write_json
 from .output.hdf5 import read_checkpoint, write_checkpoint, write_frame
+from .output.grains import GrainRecorder, GrainSurfaces
 from .output.probes import ProbeSet
 from .output.vtk import to_xyz, write_pvd, write_vtp
 from .output.xdmf import entries_from_frames, write_xdmf
@@ -79,6 +83,9 @@ class Run:
         self.stepper = sim.stepper
         self.probes = sim.probes.arrays()
         self.case_params = sim.case_params
+        # {grain name: {'time': (n,), 'centre', 'quat', 'vel', 'omega', 'force',
+        # 'torque': (n, 3 or 4)}}, sampled with the probes
+        self.grains = sim.grains.by_name() if sim.grains is not None else {}
 
     def fluid(self, name):
         a = self.state.arrays
@@ -112,13 +119,37 @@ class Simulation:
         self.params, state, self.info = build(scene)
         self.stepper = Stepper(self.params, state)
         self.probes = ProbeSet(scene, self.stepper)
+        self.grains = self.grain_surfaces = None
+        if scene.grains:
+            self._init_grains()
         self.frame = 0
         self.pvd = {"fluid": [], "walls": []}
+        if scene.grains:
+            self.pvd["grains"] = []
         self.xdmf = []   # (time, frame file relative to out) for frames.xdmf
         self.limiters = Counter()
         self.summary = {}
         self.figures_of_merit = []   # the keys evaluate() added to the summary
         self.threads = choose_threads(self.stepper.state.n, threads)
+
+    def _init_grains(self):
+        sc = self.scene
+        rows = len(sc.walls) + np.arange(len(sc.grains))
+        names = [g.name for g in sc.grains]
+        path = os.path.join(self.out, "grains.h5") if self.out else None
+        self.grains = GrainRecorder(self.stepper, rows, names, path, sc.dim)
+        shapes, coms = [], []
+        for g in sc.grains:
+            shape = g.shape.bind(sc.dim)
+            shapes.append(shape)
+            coms.append(shape.mass_properties(g.density or sc.fluid.rho0)[1])
+        self.grain_surfaces = GrainSurfaces(shapes, coms, rows, sc.dim) if self.out else None
+        self.grain_described = {g.name: (s.describe(), g.motion) for g, s in zip(sc.grains, shapes)}
+
+    def _sample(self):
+        self.probes.sample()
+        if self.grains is not None:
+            self.grains.sample()
 
     # -- output -------------------------------------------------------------------
     def _fields(self, mask, press):
@@ -152,6 +183,11 @@ class Simulation:
                           fields)
                 self.pvd[part].append((st.time, name))
                 write_pvd(os.path.join(vtk_dir, f"{part}.pvd"), self.pvd[part])
+            if self.grain_surfaces is not None:
+                name = f"grains_{self.frame:05d}.vtp"
+                self.grain_surfaces.write(os.path.join(vtk_dir, name), st.bodies)
+                self.pvd["grains"].append((st.time, name))
+                write_pvd(os.path.join(vtk_dir, "grains.pvd"), self.pvd["grains"])
         p = self.params
         name = os.path.join("frames", f"frame_{self.frame:05d}.h5")
         layout = write_frame(os.path.join(self.out, name), st.time, st.step,
@@ -162,6 +198,8 @@ class Simulation:
         self.xdmf.append((st.time, name))
         write_xdmf(os.path.join(self.out, "frames.xdmf"), self.xdmf, layout)
         self.probes.write(os.path.join(self.out, "probes"))
+        if self.grains is not None:
+            self.grains.write_csv(os.path.join(self.out, "grains.csv"), self.grain_described)
         self.frame += 1
         if self.checkpoint:
             write_checkpoint(os.path.join(self.out, "checkpoint.h5"), st, self._bookkeeping())
@@ -232,6 +270,12 @@ class Simulation:
             if k in self.probes.series:
                 self.probes.series[k]["rows"] = rows
         self.next_probe, self.next_frame = book["next_probe"], book["next_frame"]
+        if self.grains is not None and self.grains.path is not None:
+            earlier = os.path.join(directory, "grains.h5")
+            if (os.path.abspath(earlier) != os.path.abspath(self.grains.path)
+                    and os.path.exists(earlier)):
+                shutil.copyfile(earlier, self.grains.path)   # the series continues here
+            self.grains.truncate(t)
 
     # -- the loop -------------------------------------------------------------------
     def run(self, restart=None):
@@ -246,11 +290,13 @@ class Simulation:
         if restart:
             self._restore(restart)
             self.stepper.state_replaced()
+        elif self.grains is not None and self.grains.path and os.path.exists(self.grains.path):
+            os.remove(self.grains.path)   # an earlier run's series in this folder
         # rates at the start for frame 0 and the probes; the first step reuses them
         self.stepper.sort()
         self.stepper.rates(st.time)
         if not restart:
-            self.probes.sample()
+            self._sample()
             self.next_probe = probe_dt
             self.next_frame = sc.output_interval
             self.write_frame()
@@ -273,7 +319,7 @@ class Simulation:
                         bar.set_postfix_str(self._postfix(rate_from), refresh=False)
                 self.limiters[self.stepper.limiter] += 1
                 if st.time >= self.next_probe:
-                    self.probes.sample()
+                    self._sample()
                     self.next_probe = probe_dt * (math.floor(st.time / probe_dt + 1e-9) + 1)
                 if st.time >= self.next_frame or st.time >= sc.t_end * (1 - 1e-12):
                     # schedule first: the checkpoint written with the frame must hold it
@@ -312,6 +358,8 @@ class Simulation:
             "mach": {k: v for k, v in self.stepper.mach.items() if k != "consecutive"},
             "warnings": list(self.info.get("warnings", [])) + self._mach_warnings(),
         }
+        if self.grains is not None:
+            self.summary["grains"] = self.grains.final_state()
         evaluate_error = None
         if diagnosis is not None:
             self.summary["diagnosis"] = diagnosis
