@@ -67,7 +67,7 @@ def build(scene):
             raise SceneError(f"fluid region {i} ({shape.describe()}) holds no particle at "
                              f"dp={dp}: enlarge it or refine dp")
         fpos.append(pts)
-        fvel.append(np.repeat(project(region.velocity, dim)[None], len(pts), axis=0))
+        fvel.append(_region_velocity(region.velocity, pts, dim))
     fpos = np.concatenate(fpos)
     fvel = np.concatenate(fvel)
     keep = _unique_rows(fpos, dp, origin)
@@ -163,7 +163,8 @@ def build(scene):
     # each wall particle's surface point is halfway to its ghost node (normal = 2 x that)
     info = choose_sound_speed(scene, fpos if len(fpos) else wpos, gravity, body, periodic,
                               wall_surface=wpos + 0.5 * wnorm,
-                              grain_speed=_grain_speeds(scene, grains))
+                              grain_speed=_grain_speeds(scene, grains),
+                              initial_speed=float(np.linalg.norm(fvel, axis=1).max(initial=0.0)))
     c0 = info["c0"]
     b = tait_b(c0, fluid.rho0, fluid.gamma)
 
@@ -261,6 +262,19 @@ def build(scene):
                 f"Verlet's leapfrog is unstable for diffusion (the Poiseuille and film "
                 f"validation runs went unstable with it): use integrator='symplectic'")
     return params, state, info
+
+
+def _region_velocity(velocity, pts, dim):
+    """A region's initial velocity: a 3-vector, or a callable of the (N, 3) lab points
+    returning (N, 3) velocities (e.g. a shear profile)."""
+    if not callable(velocity):
+        return np.repeat(project(velocity, dim)[None], len(pts), axis=0)
+    from .output.vtk import to_xyz
+    v = np.asarray(velocity(to_xyz(pts, dim)), float)
+    if v.shape != (len(pts), 3) or not np.all(np.isfinite(v)):
+        raise SceneError(f"fluid region velocity: the function of the points must return a "
+                         f"finite (N, 3) array of velocities; it returned shape {v.shape}")
+    return v[:, [0, 2]] if dim == 2 else v
 
 
 def _build_grains(scene, origin):
@@ -436,7 +450,7 @@ def _check_walls_in_domain(scene, wpos, wid, dlo, dhi, periodic):
 
 
 def choose_sound_speed(scene, fpos, gravity, body, periodic, wall_surface=None,
-                       grain_speed=0.0):
+                       grain_speed=0.0, initial_speed=0.0):
     """c0 = max(10 U, sqrt(nu U/(L delta)), sqrt(F L/delta)), delta = 0.01 (Morris et al.
     1997), with U the velocity scale and L the length scale; a given c0 must be >= 10 U.
 
@@ -479,8 +493,9 @@ def choose_sound_speed(scene, fpos, gravity, body, periodic, wall_surface=None,
                   for t in np.linspace(0.0, scene.t_end, 11)]
         candidates["walls"] = max(speeds, default=0.0)
         candidates["grains"] = float(grain_speed)
-        candidates["initial"] = max((np.linalg.norm(r.velocity) for r in scene.fluid_regions),
-                                    default=0.0)
+        candidates["initial"] = max((np.linalg.norm(r.velocity) for r in scene.fluid_regions
+                                     if not callable(r.velocity)), default=0.0)
+        candidates["initial"] = max(candidates["initial"], float(initial_speed))
         source = max(candidates, key=candidates.get)
         u = candidates[source]
         if u <= 0:

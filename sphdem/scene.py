@@ -168,7 +168,10 @@ class Scene:
 
     # -- declarations -----------------------------------------------------------
     def add_fluid(self, shape, velocity=(0.0, 0.0, 0.0)):
-        self.fluid_regions.append(FluidRegion(shape, tuple(velocity)))
+        """Fluid filling `shape`, with an initial `velocity`: a 3-vector, or a function of
+        the (N, 3) particle positions returning (N, 3) velocities."""
+        self.fluid_regions.append(FluidRegion(shape, velocity if callable(velocity)
+                                              else tuple(velocity)))
         return self
 
     def add_wall(self, shape, name=None, model=None, slip="noslip", velocity=None, layers=None,
@@ -182,7 +185,7 @@ class Scene:
                                layers, surface_velocity))
         return self
 
-    def add_grain(self, shape, density=None, position=(0.0, 0.0, 0.0), orientation=0.0,
+    def add_grain(self, shape, density=None, position=(0.0, 0.0, 0.0), orientation=None,
                   velocity=(0.0, 0.0, 0.0), angular_velocity=(0.0, 0.0, 0.0), name=None,
                   motion=None, model=None, slip="noslip"):
         """A rigid grain of `shape` (sphdem.bodies.shapes: Disk, Ellipse, Polygon in 2D;

@@ -217,6 +217,27 @@ class Stepper:
         self.lo3, self.hi3 = np.zeros(3), np.zeros(3)
         self.periodic3[self.body_cols] = self.grid.periodic
         self.lo3[self.body_cols], self.hi3[self.body_cols] = self.grid.lo, self.grid.hi
+        # The laminar (Laplacian) viscous term exchanges the traction mu dv/dn with a solid,
+        # not mu (grad v + grad v^T) . n: on a no-slip rigid body rotating at omega in an
+        # incompressible fluid the missing part is -mu omega x n (the fluid's tangential
+        # derivatives at the wall are the body's), whose torque over the surface is
+        # -mu omega (oint r.n dS - V) = -2 mu V omega for any shape, 2D (V: area) or 3D
+        # (divergence theorem), scaled by the wetted fraction of its surface particles
+        # (those within dp of the surface with fluid in reach). Without it a free disk in
+        # shear spins at ~1.7 x G/2 and a spinning disk feels half its torque
+        # (tests/test_grains.py).
+        noslip = np.zeros(nb, dtype=bool)
+        if self.has_grains:
+            solid = slice(self.n_fluid, st.n)
+            np.logical_or.at(noslip, st.arrays["wall_id"][solid], st.arrays["noslip"][solid] > 0)
+        self.noslip_rigid = np.flatnonzero(noslip & self.rigid_rows)
+        self.spin_drag = None
+        if p.nu > 0 and self.noslip_rigid.size:
+            self.spin_drag = 2.0 * p.rho0 * p.nu * b["volume"][self.noslip_rigid]
+            solid = slice(self.n_fluid, st.n)
+            surface = self._surface_particles(st.arrays["normal_body"][solid])
+            self.surface_count = np.bincount(st.arrays["wall_id"][solid][surface],
+                                             minlength=nb)[self.noslip_rigid]
         # farthest particle from its body's centre: bounds the surface speed |omega| r
         self.body_reach = np.zeros(nb)
         if self.has_grains:
@@ -225,20 +246,34 @@ class Stepper:
             r = np.linalg.norm(a["offset"][solid], axis=1)
             np.maximum.at(self.body_reach, a["wall_id"][solid], r)
 
+    def _surface_particles(self, normal_body):
+        """Solid particles within dp of their body's surface (|normal| = 2 x depth)."""
+        return np.einsum("ij,ij->i", normal_body, normal_body) < (2.0 * self.p.dp) ** 2
+
+    def _add_spin_drag(self, a, b):
+        """The rigid-rotation torque -2 mu V omega the laminar term misses (see
+        _init_bodies), times each body's wetted fraction."""
+        active = self.active[:self.n_active]
+        surface = active[self._surface_particles(a["normal_body"][active])]
+        wet = np.bincount(a["wall_id"][surface], minlength=self.n_bodies)[self.noslip_rigid]
+        rows = self.noslip_rigid
+        factor = self.spin_drag * wet / np.maximum(self.surface_count, 1)
+        b["torque"][rows] -= factor[:, None] * b["omega"][rows]
+
     def _prescribed_mask(self):
         mask = np.zeros(self.state.bodies["centre"].shape[0], dtype=bool)
         for row, _, _ in self.p.body_prescribed:
             mask[row] = True
         return mask
 
-    def _set_prescribed(self, t):
-        """Prescribed grains take their declared velocity and angular velocity at t."""
+    def _set_prescribed(self, t, linear=True, angular=True):
+        """Prescribed grains take their declared velocity and/or angular velocity at t."""
         b = self.state.bodies
-        for row, velocity, angular in self.p.body_prescribed:
-            if velocity is not None:
-                b["vel"][row] = velocity(t)
-            if angular is not None:
-                b["omega"][row] = angular(t)
+        for row, velocity_at, omega_at in self.p.body_prescribed:
+            if linear:
+                b["vel"][row] = velocity_at(t)
+            if angular:
+                b["omega"][row] = omega_at(t)
 
     def _place_bodies(self):
         """Rigid bodies' particles from the table: position, velocity, normal."""
@@ -262,12 +297,14 @@ class Stepper:
                                    n["quat"], n["vel"], n["angmom"], n["omega"])
             self._set_prescribed(t + 0.5 * dt)
         else:
-            self._set_prescribed(t + dt)
+            # X^{n+1} needs V^{n+1}; the rotation over the step uses omega^{n+1/2}
+            self._set_prescribed(t + dt, angular=False)
             rigid.bodies_corrector(self.moving_bodies, b["free"], dt, b["centre"], b["quat"],
                                    b["vel"], b["omega"], b["angmom"], b["force"], b["torque"],
                                    self.external, b["mass"], self.inv_inertia, n["centre"],
                                    n["quat"], n["vel"], n["angmom"], self.periodic3,
                                    self.lo3, self.hi3)
+            self._set_prescribed(t + dt, linear=False)
         self._place_bodies()
         self.timings["bodies"] += time.perf_counter() - t0
 
@@ -392,6 +429,8 @@ class Stepper:
             sum_forces(self.active, bounds, a["wall_id"], a["pos"], self.acc, a["mass"],
                        b["centre"], g.periodic, g.lo, g.hi, self._force_buf, b["force"],
                        b["torque"])
+            if self.spin_drag is not None:
+                self._add_spin_drag(a, b)
             self.timings["bodies"] += time.perf_counter() - t1
 
     def time_step(self):

@@ -20,10 +20,13 @@ omega x I omega of Euler's body-frame equations implicit and exact: a torque-fre
 keeps L to round-off (the moment form of e.g. Omelyan 1998's rotational leapfrog).
 Both stages of the symplectic scheme (Leimkuhler et al. 1996) advance the bodies with
 that stage's force and torque, like the fluid:
-  predictor: X += dt/2 V, V += dt/2 A^n, L += dt/2 T^n, q = exp(dt/2 omega^n) q^n
-  corrector: V = V^n + dt A^{n+1/2}, X = X^n + dt (V^n + V)/2, L = L^n + dt T^{n+1/2},
-             q = exp(dt omega^{n+1/2}) q^n
-(exp(theta) q: the rotation by the vector theta, applied in the lab frame.)
+  predictor: X += dt/2 V, V += dt/2 A^n, L += dt/2 T^n
+  corrector: V = V^n + dt A^{n+1/2}, X = X^n + dt (V^n + V)/2, L = L^n + dt T^{n+1/2}
+and the orientation follows dq/dt = 1/2 (0, omega(q, L(t))) q over the stage with L(t)
+linear between its ends (constant torque), by one classical Runge-Kutta step: the
+rotation is then 4th-order accurate, so a tumbling body's energy error stays far below
+the fluid's (2e-11 relative over 1000 steps at omega dt = 0.016, tests/test_grains.py).
+Prescribed bodies take the same update with L replaced by their set omega.
 """
 import math
 
@@ -55,8 +58,10 @@ def new_body_table(n_bodies):
 
 
 def quaternion(orientation, dim):
-    """(w, x, y, z) from a 2D angle (radians about y, x towards z... right-handed about
-    +y: x -> -z) or a quaternion (any norm)."""
+    """(w, x, y, z) from None (no rotation), a 2D angle (radians, right-handed about +y:
+    x turns towards -z) or a quaternion (any norm)."""
+    if orientation is None:
+        return np.array([1.0, 0.0, 0.0, 0.0])
     o = np.asarray(orientation, float).reshape(-1)
     if o.size == 1:
         if dim != 2:
@@ -96,28 +101,6 @@ def rotations(quat, rot):
 
 
 @njit(cache=True, inline="always")
-def _rotate_by(q_from, theta0, theta1, theta2, q_out):
-    """q_out = exp(theta) q_from: q_from followed by the rotation by the lab vector theta,
-    normalised (round-off would otherwise drift |q| away from 1)."""
-    angle = math.sqrt(theta0 * theta0 + theta1 * theta1 + theta2 * theta2)
-    if angle > 0.0:
-        s = math.sin(0.5 * angle) / angle
-        dw, dx, dy, dz = math.cos(0.5 * angle), s * theta0, s * theta1, s * theta2
-    else:
-        dw, dx, dy, dz = 1.0, 0.0, 0.0, 0.0
-    w, x, y, z = q_from[0], q_from[1], q_from[2], q_from[3]
-    nw = dw * w - dx * x - dy * y - dz * z
-    nx = dw * x + dx * w + dy * z - dz * y
-    ny = dw * y - dx * z + dy * w + dz * x
-    nz = dw * z + dx * y - dy * x + dz * w
-    norm = math.sqrt(nw * nw + nx * nx + ny * ny + nz * nz)
-    q_out[0] = nw / norm
-    q_out[1] = nx / norm
-    q_out[2] = ny / norm
-    q_out[3] = nz / norm
-
-
-@njit(cache=True, inline="always")
 def _omega_from_angmom(q, inv_inertia, L, omega, R):
     """omega = R I^-1 R^T L."""
     _rotation(q, R)
@@ -139,6 +122,53 @@ def angular_momentum(quat, inertia, omega):
     return np.einsum("bij,bj->bi", lab_inertia, omega)
 
 
+@njit(cache=True, inline="always")
+def _quat_rate(q, omega, out):
+    """out = dq/dt = 1/2 (0, omega) q for a lab-frame angular velocity."""
+    w, x, y, z = q[0], q[1], q[2], q[3]
+    out[0] = 0.5 * (-omega[0] * x - omega[1] * y - omega[2] * z)
+    out[1] = 0.5 * (omega[0] * w + omega[1] * z - omega[2] * y)
+    out[2] = 0.5 * (-omega[0] * z + omega[1] * w + omega[2] * x)
+    out[3] = 0.5 * (omega[0] * y - omega[1] * x + omega[2] * w)
+
+
+@njit(cache=True, inline="always")
+def _stage_omega(q, L0, torque, s, inv_inertia, free, omega_set, omega, R, L):
+    """omega at time s into the stage: from L0 + s T for a free body, else omega_set."""
+    if free:
+        for d in range(3):
+            L[d] = L0[d] + s * torque[d]
+        _omega_from_angmom(q, inv_inertia, L, omega, R)
+    else:
+        for d in range(3):
+            omega[d] = omega_set[d]
+
+
+@njit(cache=True)
+def _orientation_rk4(q0, L0, torque, h, inv_inertia, free, omega_set, q_out):
+    """q_out = q0 advanced over a time h by dq/dt = 1/2 (0, omega) q (one RK4 step),
+    normalised."""
+    R = np.empty((3, 3))
+    L = np.empty(3)
+    w = np.empty(3)
+    k = np.empty((4, 4))
+    qt = np.empty(4)
+    for stage in range(4):
+        frac = (0.0, 0.5, 0.5, 1.0)[stage]
+        for d in range(4):
+            qt[d] = q0[d] + (frac * h * k[stage - 1, d] if stage > 0 else 0.0)
+        norm = math.sqrt(qt[0] ** 2 + qt[1] ** 2 + qt[2] ** 2 + qt[3] ** 2)
+        for d in range(4):
+            qt[d] /= norm
+        _stage_omega(qt, L0, torque, frac * h, inv_inertia, free, omega_set, w, R, L)
+        _quat_rate(qt, w, k[stage])
+    for d in range(4):
+        q_out[d] = q0[d] + h / 6.0 * (k[0, d] + 2.0 * k[1, d] + 2.0 * k[2, d] + k[3, d])
+    norm = math.sqrt(q_out[0] ** 2 + q_out[1] ** 2 + q_out[2] ** 2 + q_out[3] ** 2)
+    for d in range(4):
+        q_out[d] /= norm
+
+
 @njit(cache=True)
 def bodies_predictor(moving, free, dt, centre, quat, vel, omega, angmom, force, torque,
                      external, mass, inv_inertia, centre_n, quat_n, vel_n, angmom_n, omega_n):
@@ -156,8 +186,8 @@ def bodies_predictor(moving, free, dt, centre, quat, vel, omega, angmom, force, 
             centre[b, d] += half * vel[b, d]
         for d in range(4):
             quat_n[b, d] = quat[b, d]
-        _rotate_by(quat_n[b], half * omega[b, 0], half * omega[b, 1], half * omega[b, 2],
-                   quat[b])
+        _orientation_rk4(quat_n[b], angmom_n[b], torque[b], half, inv_inertia[b], free[b],
+                         omega_n[b], quat[b])
         if free[b]:
             for d in range(3):
                 vel[b, d] += half * (force[b, d] + external[b, d]) / mass[b]
@@ -174,8 +204,9 @@ def bodies_corrector(moving, free, dt, centre, quat, vel, omega, angmom, force, 
     R = np.empty((3, 3))
     for k in range(moving.size):
         b = moving[k]
-        # rotation over the whole step at the half-step angular velocity
-        _rotate_by(quat_n[b], dt * omega[b, 0], dt * omega[b, 1], dt * omega[b, 2], quat[b])
+        # prescribed: the half-step angular velocity over the whole step
+        _orientation_rk4(quat_n[b], angmom_n[b], torque[b], dt, inv_inertia[b], free[b],
+                         omega[b], quat[b])
         if free[b]:
             for d in range(3):
                 vel[b, d] = vel_n[b, d] + dt * (force[b, d] + external[b, d]) / mass[b]

@@ -1,0 +1,97 @@
+"""What grains cost: a 2D periodic channel with a fixed number of fluid particles and 0,
+100 or 2000 free, neutrally buoyant disks (5 dp across), stepped in interleaved rounds
+(config A, B, C, A, B, C, ...: the 2-core VMs drift by up to 2x over minutes, so
+back-to-back blocks are compared, not runs minutes apart).
+
+Reports the time per step, particle-steps per second, and the body pass (force sums,
+Newton-Euler, particle placement) per step, by thread count:
+
+    python benchmarks/grains.py [--fluid 100000] [--grains 0 100 2000] [--threads 1 2]
+"""
+import argparse
+import math
+import time
+
+import numba
+import numpy as np
+
+from sphdem import Box, Fluid, Plane, Scene
+from sphdem.bodies import shapes
+from sphdem.build import build
+from sphdem.stepper import Stepper
+
+DP = 1e-3
+RADIUS = 2.5 * DP       # 5 dp across: the smallest grain sphdem accepts is 4 dp
+PITCH = 8 * DP          # grain lattice spacing (no overlap at the start)
+
+
+def channel(n_fluid, n_grains):
+    """Periodic channel of height 100 dp whose length keeps ~n_fluid fluid particles
+    once the grains have displaced their share."""
+    height = 100 * DP
+    area = n_fluid * DP * DP + n_grains * math.pi * RADIUS ** 2
+    length = math.ceil(area / height / PITCH) * PITCH
+    s = Scene(dim=2, dp=DP, gravity=(0, 0, 0), body_force=(0.5, 0, 0),
+              fluid=Fluid(rho0=1000.0, nu=1e-4))
+    s.set_periodic("x", 0.0, length)
+    s.add_fluid(Box((0, 0, 0), (length, 0, height)))
+    s.add_wall(Plane((0, 0, 0), (0, 0, 1), (0, 0, 0), (length, 0, 0)), name="bottom")
+    s.add_wall(Plane((0, 0, height), (0, 0, -1), (0, 0, height), (length, 0, height)),
+               name="top")
+    rows = int((height - 2 * PITCH) // PITCH)
+    cols = int(length // PITCH)
+    sites = [(0.5 * PITCH + i * PITCH, 0, 1.5 * PITCH + j * PITCH)
+             for i in range(cols) for j in range(rows)]
+    if n_grains > len(sites):
+        raise SystemExit(f"{n_grains} grains do not fit in the channel ({len(sites)} sites)")
+    rng = np.random.default_rng(0)
+    for k in rng.choice(len(sites), n_grains, replace=False):
+        s.add_grain(shapes.Disk(RADIUS), density=1000.0, position=sites[k])
+    s.velocity_scale = 0.05
+    return s
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--fluid", type=int, default=100000)
+    ap.add_argument("--grains", type=int, nargs="+", default=[0, 100, 2000])
+    ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
+    ap.add_argument("--steps", type=int, default=10, help="steps per block")
+    ap.add_argument("--rounds", type=int, default=5)
+    args = ap.parse_args()
+    steppers = {}
+    for n in args.grains:
+        params, state, info = build(channel(args.fluid, n))
+        steppers[n] = (Stepper(params, state), info)
+        print(f"{n:5d} grains: {info['n_fluid']} fluid, {info['n_grain_particles']} grain "
+              f"particles, {info['n_particles']} in all", flush=True)
+    print("| threads | grains | fluid | particles | s/step (min of rounds) | vs 0 grains "
+          "| body pass ms/step | M particle-steps/s |")
+    print("|---|---|---|---|---|---|---|---|")
+    for threads in args.threads:
+        numba.set_num_threads(threads)
+        for st, _ in steppers.values():
+            for _ in range(3):      # JIT / cache load and first sort out of the clock
+                st.step()
+        best = {n: math.inf for n in steppers}
+        body = {n: math.inf for n in steppers}
+        for _ in range(args.rounds):
+            for n, (st, _) in steppers.items():
+                b0 = st.timings.get("bodies", 0.0)
+                t0 = time.perf_counter()
+                for _ in range(args.steps):
+                    st.step()
+                per = (time.perf_counter() - t0) / args.steps
+                if per < best[n]:
+                    best[n] = per
+                    body[n] = (st.timings.get("bodies", 0.0) - b0) / args.steps
+        base = best.get(0, None)
+        for n, (st, info) in steppers.items():
+            rel = f"{best[n] / base:.3f}" if base else "-"
+            print(f"| {threads} | {n} | {info['n_fluid']} | {info['n_particles']} | "
+                  f"{best[n]:.4f} | {rel} | {1e3 * body[n]:.2f} | "
+                  f"{info['n_particles'] / best[n] / 1e6:.2f} |", flush=True)
+
+
+if __name__ == "__main__":
+    main()
