@@ -22,15 +22,16 @@ from sphdem.stepper import Stepper
 
 DP = 1e-3
 RADIUS = 2.5 * DP       # 5 dp across: the smallest grain sphdem accepts is 4 dp
-PITCH = 8 * DP          # grain lattice spacing (no overlap at the start)
+PITCH = 7 * DP          # grain lattice spacing: 2 dp gaps at the start
 
 
 def channel(n_fluid, n_grains):
     """Periodic channel of height 100 dp whose length keeps ~n_fluid fluid particles
     once the grains have displaced their share."""
     height = 100 * DP
-    area = n_fluid * DP * DP + n_grains * math.pi * RADIUS ** 2
-    length = math.ceil(area / height / PITCH) * PITCH
+    # a grain displaces its lattice points, slightly more than its area
+    displaced = math.pi * RADIUS ** 2 * 1.07
+    length = round((n_fluid * DP * DP + n_grains * displaced) / height / DP) * DP
     s = Scene(dim=2, dp=DP, gravity=(0, 0, 0), body_force=(0.5, 0, 0),
               fluid=Fluid(rho0=1000.0, nu=1e-4))
     s.set_periodic("x", 0.0, length)
@@ -66,8 +67,9 @@ def main():
         print(f"{n:5d} grains: {info['n_fluid']} fluid, {info['n_grain_particles']} grain "
               f"particles, {info['n_particles']} in all", flush=True)
     print("| threads | grains | fluid | particles | s/step (min of rounds) | vs 0 grains "
-          "| body pass ms/step | M particle-steps/s |")
-    print("|---|---|---|---|---|---|---|---|")
+          "| body pass ms/step | neighbours / interaction / integration ms/step "
+          "| M particle-steps/s |")
+    print("|---|---|---|---|---|---|---|---|---|")
     for threads in args.threads:
         numba.set_num_threads(threads)
         for st, _ in steppers.values():
@@ -75,21 +77,26 @@ def main():
                 st.step()
         best = {n: math.inf for n in steppers}
         body = {n: math.inf for n in steppers}
+        parts = {n: None for n in steppers}
         for _ in range(args.rounds):
             for n, (st, _) in steppers.items():
-                b0 = st.timings.get("bodies", 0.0)
+                before = dict(st.timings)
                 t0 = time.perf_counter()
                 for _ in range(args.steps):
                     st.step()
                 per = (time.perf_counter() - t0) / args.steps
                 if per < best[n]:
                     best[n] = per
-                    body[n] = (st.timings.get("bodies", 0.0) - b0) / args.steps
+                    spent = {k: (v - before.get(k, 0.0)) / args.steps
+                             for k, v in st.timings.items()}
+                    body[n] = spent.get("bodies", 0.0)
+                    parts[n] = " / ".join(f"{1e3 * spent[k]:.1f}" for k in
+                                          ("neighbours", "interaction", "integration"))
         base = best.get(0, None)
         for n, (st, info) in steppers.items():
             rel = f"{best[n] / base:.3f}" if base else "-"
             print(f"| {threads} | {n} | {info['n_fluid']} | {info['n_particles']} | "
-                  f"{best[n]:.4f} | {rel} | {1e3 * body[n]:.2f} | "
+                  f"{best[n]:.4f} | {rel} | {1e3 * body[n]:.2f} | {parts[n]} | "
                   f"{info['n_particles'] / best[n] / 1e6:.2f} |", flush=True)
 
 

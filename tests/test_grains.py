@@ -321,3 +321,46 @@ def test_fluid_inside_a_grain_is_removed():
     assert abs(removed - math.pi * 0.05 ** 2 / 0.01 ** 2) < 0.05 * removed
     fluid = state.arrays["pos"][state.arrays["kind"] == 0]
     assert np.linalg.norm(fluid - [0.15, 0.15], axis=1).min() >= 0.05
+
+
+def test_grain_leaving_the_domain_stops_with_its_name():
+    from sphdem.stepper import SimulationUnstable
+    s = Scene(dim=2, dp=0.01, gravity=(0, 0, 0))
+    s.add_grain(shapes.Disk(0.03), density=2000.0, position=(0.0, 0, 0.0), name="runaway",
+                velocity=(1.0, 0, 0))
+    s.domain = ((-0.2, 0, -0.2), (0.2, 0, 0.2))
+    s.dt_fixed = 5e-4
+    params, state, _ = build(s)
+    st = Stepper(params, state)
+    with pytest.raises(SimulationUnstable, match="grain 'runaway' left the domain"):
+        for _ in range(600):
+            st.step()
+    assert 0.1 < state.bodies["centre"][0, 0] < 0.2
+
+
+def test_mesh_boulder_in_3d_fluid():
+    """A random convex boulder (trimesh hull) sinks in a 3D box of fluid: its mass is the
+    mesh's exact volume x density, fluid inside it was removed, and its particles keep
+    their body-frame offsets under the rigid transform while it moves and turns."""
+    boulder = shapes.boulder(size=0.08, seed=2)
+    s = Scene(dim=3, dp=0.01, fluid=Fluid(nu=1e-3))
+    s.add_fluid(Box((0, 0, 0), (0.2, 0.2, 0.2)))
+    s.add_wall(Tank((0, 0, 0), (0.2, 0.2, 0.3)), name="tank")
+    s.add_grain(boulder, density=2500.0, position=(0.1, 0.1, 0.1),
+                orientation=(0.9, 0.3, 0.2, 0.1), angular_velocity=(1, 2, 3), name="rock")
+    params, state, info = build(s)
+    b = state.bodies
+    assert abs(b["mass"][1] - 2500.0 * boulder.mesh.volume) < 1e-9 * b["mass"][1]
+    st = Stepper(params, state)
+    for _ in range(30):
+        st.step()
+    from sphdem.bodies.rigid import rotations
+    R = np.zeros((1, 3, 3))
+    rotations(b["quat"][1:2], R)
+    a = state.arrays
+    mine = a["wall_id"] == 1
+    expect = b["centre"][1] + a["offset"][mine] @ R[0].T
+    assert np.abs(a["pos"][mine] - expect).max() < 1e-12
+    assert b["vel"][1, 2] < 0          # denser than the fluid: it sinks
+    assert np.linalg.norm(b["quat"][1] - np.array([0.9, 0.3, 0.2, 0.1]) /
+                          np.linalg.norm([0.9, 0.3, 0.2, 0.1])) > 1e-6
