@@ -3,7 +3,8 @@ import os
 
 from common import REPORT
 
-ORDER = ["cases", "convergence", "accuracy_vs_cost", "shifting", "dambreak_impact", "failures"]
+ORDER = ["cases", "convergence", "accuracy_vs_cost", "shifting", "dambreak_impact", "grains",
+         "failures"]
 
 if __name__ == "__main__":
     parts = ["# sphdem validation report\n",

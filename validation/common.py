@@ -1,6 +1,7 @@
 """Shared helpers of the validation scripts: run a case, write a Markdown section, plot."""
 import json
 import os
+import subprocess
 import sys
 import time
 
@@ -65,3 +66,15 @@ def savefig(fig, name):
     fig.savefig(os.path.join(REPORT, name), dpi=110)
     plt.close(fig)
     return name
+
+
+def code_version():
+    """The commit the solver ran at, '-dirty' if sphdem/ or cases/ differ from it."""
+    try:
+        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT,
+                              capture_output=True, text=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--", "sphdem", "cases"],
+                               cwd=ROOT, capture_output=True, text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+    return head + ("-dirty" if dirty else "")

@@ -20,12 +20,11 @@ import argparse
 import json
 import math
 import os
-import subprocess
 import time
 
 import numpy as np
 
-from common import REPORT, ROOT, plt, run, savefig, table, write_section
+from common import REPORT, code_version, plt, run, savefig, table, write_section
 
 DAMBREAK_T_END = 3.0   # in units of sqrt(L / 2g): the front reaches Z ~ 4 (far wall Z = 5)
 
@@ -55,19 +54,6 @@ def channels(quick):
     write_section("convergence_channels", "\n".join(md))
     with open(os.path.join(REPORT, "convergence.json"), "w") as f:
         json.dump(data, f, indent=1, default=str)
-
-
-def code_version():
-    """The commit the solver was run at, '-dirty' if sphdem/ or cases/ differ from it."""
-    root = ROOT
-    try:
-        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=root,
-                              capture_output=True, text=True, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--", "sphdem", "cases"],
-                               cwd=root, capture_output=True, text=True, check=True).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
-    return head + ("-dirty" if dirty else "")
 
 
 def dambreak_run(n):
