@@ -212,7 +212,8 @@ class Stepper:
                              ("centre", "quat", "vel", "angmom", "omega")}
         self.external = (np.zeros((nb, 3)) if p.body_external is None
                          else np.asarray(p.body_external, float))
-        self._force_buf = np.zeros((0, nb, 6))
+        self._force_buf = np.zeros((0, nb, 7))
+        self._wet = np.zeros(nb)
         self.periodic3 = np.zeros(3, dtype=np.bool_)
         self.lo3, self.hi3 = np.zeros(3), np.zeros(3)
         self.periodic3[self.body_cols] = self.grid.periodic
@@ -250,14 +251,11 @@ class Stepper:
         """Solid particles within dp of their body's surface (|normal| = 2 x depth)."""
         return np.einsum("ij,ij->i", normal_body, normal_body) < (2.0 * self.p.dp) ** 2
 
-    def _add_spin_drag(self, a, b):
+    def _add_spin_drag(self, b):
         """The rigid-rotation torque -2 mu V omega the laminar term misses (see
-        _init_bodies), times each body's wetted fraction."""
-        active = self.active[:self.n_active]
-        surface = active[self._surface_particles(a["normal_body"][active])]
-        wet = np.bincount(a["wall_id"][surface], minlength=self.n_bodies)[self.noslip_rigid]
+        _init_bodies), times each body's wetted fraction (counted by the force sums)."""
         rows = self.noslip_rigid
-        factor = self.spin_drag * wet / np.maximum(self.surface_count, 1)
+        factor = self.spin_drag * self._wet[rows] / np.maximum(self.surface_count, 1)
         b["torque"][rows] -= factor[:, None] * b["omega"][rows]
 
     def _prescribed_mask(self):
@@ -425,12 +423,12 @@ class Stepper:
             t1 = time.perf_counter()
             bounds = self._chunks(self.n_active)
             if self._force_buf.shape[0] != bounds.size - 1:
-                self._force_buf = np.zeros((bounds.size - 1, self.n_bodies, 6))
+                self._force_buf = np.zeros((bounds.size - 1, self.n_bodies, 7))
             sum_forces(self.active, bounds, a["wall_id"], a["pos"], self.acc, a["mass"],
-                       b["centre"], g.periodic, g.lo, g.hi, self._force_buf, b["force"],
-                       b["torque"])
+                       b["centre"], g.periodic, g.lo, g.hi, a["normal_body"],
+                       (2.0 * p.dp) ** 2, self._force_buf, b["force"], b["torque"], self._wet)
             if self.spin_drag is not None:
-                self._add_spin_drag(a, b)
+                self._add_spin_drag(b)
             self.timings["bodies"] += time.perf_counter() - t1
 
     def time_step(self):

@@ -97,12 +97,16 @@ def test_force_torque_reduction_matches_numpy(dim):
     if dim == 2:
         centre[:, 1] = 0.0
     items = rng.permutation(n)[: n - 100].astype(np.int64)   # some particles out of reach
+    normal_body = rng.normal(size=(n, dim)) * 0.02
+    surface2 = 0.02 ** 2
     for threads in (1, 3):
         bounds = np.linspace(0, items.size, threads + 1).round().astype(np.int64)
-        buf = np.zeros((threads, nb, 6))
-        force, torque = np.zeros((nb, 3)), np.zeros((nb, 3))
-        sum_forces(items, bounds, body, pos, acc, mass, centre, periodic, lo, hi, buf, force,
-                   torque)
+        buf = np.zeros((threads, nb, 7))
+        force, torque, wet = np.zeros((nb, 3)), np.zeros((nb, 3)), np.zeros(nb)
+        sum_forces(items, bounds, body, pos, acc, mass, centre, periodic, lo, hi, normal_body,
+                   surface2, buf, force, torque, wet)
+        surface = (normal_body[items] ** 2).sum(axis=1) < surface2
+        assert np.array_equal(wet, np.bincount(body[items][surface], minlength=nb))
         f_ref, t_ref = numpy_force_torque(body[items], pos[items], acc[items], mass[items],
                                           centre, periodic, lo, hi, nb)
         assert np.abs(force - f_ref).max() < 1e-12 * np.abs(f_ref).max()

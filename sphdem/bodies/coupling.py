@@ -5,7 +5,9 @@ pair forces of its fluid neighbours (pressure and viscosity) and is exactly oppo
 what it exerts on them. r_k - X takes the minimum image across periodic axes.
 
 One parallel pass over the solids with fluid in reach; each thread sums into its own row
-of a (threads, bodies, 6) buffer, reduced afterwards (no atomics, no Python loop)."""
+of a (threads, bodies, 7) buffer, reduced afterwards (no atomics, no Python loop). The
+seventh column counts each body's wetted surface particles (within dp of its surface,
+|normal_body| < 2 dp), for the rigid-rotation torque the stepper adds."""
 import numpy as np
 from numba import njit, prange
 
@@ -13,9 +15,11 @@ from ..neighbours import min_image
 
 
 @njit(cache=True, parallel=True)
-def body_force_torque(items, bounds, body, pos, acc, mass, centre, periodic, lo, hi, buf):
-    """buf[c, b] = (F, T) of body b (lab 3-vectors) summed over the solid particles
-    items[bounds[c] : bounds[c+1]]; periodic, lo, hi per array column."""
+def body_force_torque(items, bounds, body, pos, acc, mass, centre, periodic, lo, hi,
+                      normal_body, surface2, buf):
+    """buf[c, b] = (F, T, wetted surface particles) of body b (lab 3-vectors) summed over
+    the solid particles items[bounds[c] : bounds[c+1]]; periodic, lo, hi per array
+    column; a particle is on the surface where |normal_body|^2 < surface2."""
     dim = pos.shape[1]
     for c in prange(bounds.size - 1):
         buf[c, :, :] = 0.0
@@ -39,13 +43,22 @@ def body_force_torque(items, bounds, body, pos, acc, mass, centre, periodic, lo,
             buf[c, b, 3] += r1 * f2 - r2 * f1
             buf[c, b, 4] += r2 * f0 - r0 * f2
             buf[c, b, 5] += r0 * f1 - r1 * f0
+            n2 = 0.0
+            for k2 in range(dim):
+                n2 += normal_body[i, k2] * normal_body[i, k2]
+            if n2 < surface2:
+                buf[c, b, 6] += 1.0
 
 
 @njit(cache=True)
-def reduce_chunks(buf, force, torque):
-    """force[b], torque[b] = the sum over threads of buf[:, b]."""
+def reduce_chunks(buf, force, torque, wet):
+    """force[b], torque[b], wet[b] = the sums over threads of buf[:, b]."""
     nb = buf.shape[1]
     for b in range(nb):
+        w = 0.0
+        for c in range(buf.shape[0]):
+            w += buf[c, b, 6]
+        wet[b] = w
         for d in range(3):
             f = 0.0
             t = 0.0
@@ -56,11 +69,13 @@ def reduce_chunks(buf, force, torque):
             torque[b, d] = t
 
 
-def sum_forces(items, bounds, body, pos, acc, mass, centre, periodic, lo, hi, buf, force,
-               torque):
-    """Per-body fluid force and torque into `force`, `torque` (nb, 3)."""
-    body_force_torque(items, bounds, body, pos, acc, mass, centre, periodic, lo, hi, buf)
-    reduce_chunks(buf, force, torque)
+def sum_forces(items, bounds, body, pos, acc, mass, centre, periodic, lo, hi, normal_body,
+               surface2, buf, force, torque, wet):
+    """Per-body fluid force and torque into `force`, `torque` (nb, 3), and the count of
+    wetted surface particles into `wet` (nb)."""
+    body_force_torque(items, bounds, body, pos, acc, mass, centre, periodic, lo, hi,
+                      normal_body, surface2, buf)
+    reduce_chunks(buf, force, torque, wet)
     return force, torque
 
 
