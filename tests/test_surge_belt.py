@@ -1,0 +1,20 @@
+"""Short version of the stationary surge on a conveyor belt (cases/surge_belt_2d.py):
+coarse (h_N / dp = 6, to t = 20 h_N / U_b), asserting loose targets on a run that is
+not yet fully stationary. Measured here: uniform depth -3.2 %, uniform-zone profile RMSE
+2.5 % of U_b (5.96 % and 4.6 % at 5 h_N and 1 h_N behind the tip), front speed
++0.052 U_b, surface up to 14.6 % of h_N below the lubrication profile at d = 2-3 h_N
+(the coarse front is rounder than the thin-film balance)."""
+import pytest
+
+
+@pytest.mark.slow
+def test_surge_on_belt_uniform_zone_and_front(case, run_case):
+    summary, _ = run_case(case("surge_belt_2d"), {"n_depth": 6, "t_adv": 20})
+    # uniform zone at the zero-flux depth h_N = sqrt(3 nu U_b / (g sin theta))
+    assert summary["uniform_depth_rel_error"] < 0.05, summary["uniform_depth"]
+    # the zero-flux profile (3 U_b / h^2)(h z - z^2/2) - U_b in the uniform zone
+    assert summary["profile_rmse_by_station"]["uniform"] < 0.06
+    # the front has nearly stopped in the lab frame
+    assert abs(summary["front_velocity_final"]) < 0.1
+    # the surface follows the lubrication front profile away from the tip
+    assert summary["surface_rel_error"] < 0.20
