@@ -1,0 +1,144 @@
+"""The stationary viscous surge on a conveyor belt (cases/surge_belt_2d.py, issue 10 part
+1) at h_N/dp = 10 and 20, Re = 1, theta = 10 deg, to t = 30 h_N / U_b: uniform depth,
+velocity profiles at three stations, the free surface against lubrication theory, and the
+front's stationarity. Writes report/surge.md (+ surge_*.png, surge.json).
+
+Resumable: each run lives in validation/runs/surge/n<N>/ and is read, not rerun, when its
+summary.json exists.  python validation/surge.py [--quick]   (--quick: h_N/dp = 10 only)
+"""
+import argparse
+import glob
+import json
+import os
+
+import h5py
+import numpy as np
+
+from common import REPORT, ROOT, case, code_version, plt, savefig, table, write_section
+from sphdem.run import run_case
+
+RUNS = os.path.join(ROOT, "validation", "runs", "surge")
+TARGETS = {"uniform_depth_rel_error": 0.02, "profile_rmse_rel": 0.03, "surface_rel_error": 0.05}
+
+
+def get(n):
+    out = os.path.join(RUNS, f"n{n}")
+    path = os.path.join(out, "summary.json")
+    if not os.path.exists(path):
+        print(f"running h_N/dp = {n} into {out}", flush=True)
+        run_case(case("surge_belt_2d"), {"n_depth": n}, out=out, progress=False, threads=1)
+        s = json.load(open(path))
+        s["code"] = code_version()
+        json.dump(s, open(path, "w"), indent=1)
+    s = json.load(open(path))
+    s["dir"] = out
+    return s
+
+
+def final_frame(s):
+    with h5py.File(sorted(glob.glob(os.path.join(s["dir"], "frames", "*.h5")))[-1]) as f:
+        return f["pos"][:], f["vel"][:], f["kind"][:]
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--quick", action="store_true")
+    args = ap.parse_args()
+    levels = [10] if args.quick else [10, 20]
+    runs = {n: get(n) for n in levels}
+    mod = case("surge_belt_2d")
+    rows = []
+    for n, s in runs.items():
+        st = s["profile_rmse_by_station"]
+        rows.append([f"h_N/dp = {n}", s["n_particles"], s["n_steps"], f"{s['wall_seconds']:.0f} s",
+                     f"{100 * s['uniform_depth_rel_error']:.2f} %",
+                     f"{100 * st['uniform']:.2f} / {100 * st['5hN']:.2f} / {100 * st['1hN']:.2f} %",
+                     f"{100 * s['surface_rel_error']:.2f} %", f"{s['lubrication_holds_from']:.2f}",
+                     f"{s['front_velocity_final']:+.4f}", f"{s['stationary_time_adv']:.2f}"])
+
+    # figures: surface against lubrication, profiles at the stations, the front over time
+    fig, ax = plt.subplots(figsize=(6, 3.4))
+    for n, s in runs.items():
+        sp = s["surface_profile"]
+        ax.plot(sp["d_over_hN"], sp["h_over_hN"], ".", ms=3, label=f"SPH h_N/dp = {n}")
+    d = np.linspace(0, 25, 400)
+    p = dict(runs[levels[-1]]["params"])
+    ax.plot(d, mod.lubrication_depth(d * p["h_N"], p) / p["h_N"], "k-", lw=1,
+            label="lubrication: d tan(theta)/h_N = artanh(H) - H")
+    ax.set_xlabel("distance behind the tip d / h_N")
+    ax.set_ylabel("depth h / h_N")
+    ax.set_xlim(0, 25)
+    ax.legend(fontsize=7)
+    savefig(fig, "surge_surface.png")
+
+    fig, axes = plt.subplots(1, 3, figsize=(9, 3.2), sharey=True)
+    for n, s in runs.items():
+        pos, vel, kind = final_frame(s)
+        fl = kind == 0
+        x, z, u = pos[fl, 0], pos[fl, 1], vel[fl, 0]
+        hn, ub = s["h_N"], s["U_b"]
+        dp = hn / n
+        tip = x.max()
+        stations = {"uniform zone": 0.5 * (4 * hn + tip - 12 * hn), "5 h_N behind the tip":
+                    tip - 5 * hn, "1 h_N behind the tip": tip - hn}
+        for ax, (name, xs) in zip(axes, stations.items()):
+            sel = np.abs(x - xs) < 1.5 * dp
+            h = z[sel].max() + 0.5 * dp
+            ax.plot(u[sel] / ub, z[sel] / hn, ".", ms=2, label=f"h_N/dp = {n}")
+            zz = np.linspace(0, h, 50)
+            ax.plot((3 * ub / h ** 2 * (h * zz - 0.5 * zz ** 2) - ub) / ub, zz / hn, "-", lw=1,
+                    label=f"zero-flux profile, h = {h / hn:.3f} h_N")
+            ax.set_title(name, fontsize=8)
+            ax.set_xlabel("u / U_b")
+    axes[0].set_ylabel("z / h_N")
+    for ax in axes:
+        ax.legend(fontsize=6)
+    savefig(fig, "surge_profiles.png")
+
+    fig, ax = plt.subplots(figsize=(6, 3.2))
+    for n, s in runs.items():
+        fr = np.genfromtxt(os.path.join(s["dir"], "probes", "front.csv"), delimiter=",",
+                           names=True)
+        ax.plot(fr["t"] * s["U_b"] / s["h_N"], fr["value"] / s["h_N"], lw=1,
+                label=f"h_N/dp = {n}")
+    ax.set_xlabel("t U_b / h_N")
+    ax.set_ylabel("front x_tip / h_N")
+    ax.legend(fontsize=7)
+    savefig(fig, "surge_front.png")
+
+    s0 = runs[levels[-1]]
+    md = [
+        "## Stationary viscous surge on a conveyor belt (issue 10, part 1)\n",
+        f"`python validation/surge.py`: `cases/surge_belt_2d.py` at Re = U_b h_N / nu = "
+        f"{s0['reynolds']:g}, theta = {p['theta_deg']:g} deg, h_N = {s0['h_N']:g} m, nu = "
+        f"{s0['nu']:.4g} m^2/s, U_b = {s0['U_b']:.4g} m/s, started from a block "
+        f"{p['length']:g} h_N long with the uniform profile, run to t = {p['t_adv']:g} h_N / U_b; "
+        "one thread on the 2-core VM. Reference: the zero-flux uniform flow (depth "
+        "h_N = sqrt(3 nu U_b / (g sin theta)), profile (g sin theta / nu)(h_N z - z^2/2) - U_b) "
+        "and the lubrication front profile d tan(theta)/h_N = artanh(H) - H (the paper's "
+        "supplement, Figs. S1-S3). Profiles are compared with the local zero-flux profile "
+        "(3 U_b/h^2)(h z - z^2/2) - U_b at the measured local depth h; RMSE over slabs of dp, "
+        "relative to U_b. Targets at h_N/dp = 20 (issue 10): uniform depth within 2 %, "
+        "profile RMSE below 3 % of U_b, surface within 5 % of h_N for d > 2 h_N.\n",
+        table(["resolution", "particles", "steps", "wall time", "uniform depth error",
+               "profile RMSE uniform / 5 h_N / 1 h_N", "surface error (d > 2 h_N)",
+               "lubrication holds from d / h_N (5 %)", "front speed / U_b (last 20 %)",
+               "stationary for (h_N / U_b)"], rows),
+        "",
+        "![surface](surge_surface.png)\n",
+        "![profiles](surge_profiles.png)\n",
+        "![front](surge_front.png)\n",
+        "The lubrication balance fails at the tip: the surface there is steep (dh/dx -> "
+        "infinity as h -> 0 in the thin-film solution), the pressure is not hydrostatic "
+        "normal to the bed and the velocity is not the parabolic zero-flux profile (the "
+        "particles at the tip roll over the belt); the column above gives the distance from "
+        "the tip beyond which the SPH surface stays within 5 % of h_N of the lubrication one. "
+        "'stationary for' is how long, at the end of the run, the front speed (fitted over "
+        "2 h_N / U_b windows) stayed below 0.05 U_b.\n",
+    ]
+    write_section("surge", "\n".join(md), {str(n): s for n, s in runs.items()})
+    print("wrote", os.path.join(REPORT, "surge.md"))
+
+
+if __name__ == "__main__":
+    main()
