@@ -1,5 +1,6 @@
 """Command line: `sphdem run CASE.py [--set k=v ...] [--out DIR] [--restart DIR] [--json]`,
-`sphdem models` (the registry). Exit codes: 0 done, 2 bad input (SceneError, restart
+`sphdem sweep CASE.py --set k=v1,v2 ... --out DIR [--scheduler ADDRESS] [--workers N]` (a
+grid of runs on dask.distributed, sweep.py), `sphdem models` (the registry). Exit codes: 0 done, 2 bad input (SceneError, restart
 problems included), 3 unstable run, 4 the case's evaluate() failed after a completed run."""
 import argparse
 import json
@@ -27,8 +28,22 @@ def main(argv=None):
     r.add_argument("--params", action="store_true", help="list the case's parameters and exit")
     r.add_argument("--json", action="store_true",
                    help="print the whole summary as JSON instead of the short summary")
+    sw = sub.add_parser("sweep", help="run a grid of --set values on dask.distributed")
+    sw.add_argument("case", help="path to a case file (cases/*.py)")
+    sw.add_argument("--set", action="append", default=[], metavar="KEY=V1,V2,...",
+                    help="one axis of the grid (repeatable); a single value fixes it")
+    sw.add_argument("--out", default=None, help="sweep directory (default runs/<case>_sweep)")
+    sw.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                    help="a running dask scheduler (default: a LocalCluster here)")
+    sw.add_argument("--workers", type=int, default=None,
+                    help="LocalCluster workers (default: cores / threads per run)")
+    sw.add_argument("--threads-per-run", type=int, default=1, help="numba threads of each run")
+    sw.add_argument("--quiet", action="store_true", help="no progress bar")
     sub.add_parser("models", help="list the registered models and their references")
     args = ap.parse_args(argv)
+
+    if args.cmd == "sweep":
+        return _sweep(args)
 
     if args.cmd == "models":
         from .models import describe
@@ -68,6 +83,25 @@ def main(argv=None):
     else:
         print(format_summary(summary, sim.figures_of_merit, out))
     return 0
+
+
+def _sweep(args):
+    from .case import load_case
+    from .geometry import SceneError
+    from .sweep import sweep
+    try:
+        out = args.out or os.path.join("runs", load_case(args.case).CASE_NAME + "_sweep")
+        rows = sweep(args.case, args.set, out, scheduler=args.scheduler, workers=args.workers,
+                     threads=args.threads_per_run, progress=not args.quiet)
+    except SceneError as exc:
+        print(f"sphdem: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    failed = [r for r in rows if r.get("status") != "completed"]
+    print(f"sphdem: sweep of {len(rows)} runs, {len(rows) - len(failed)} completed; table "
+          f"{os.path.join(out, 'sweep.csv')}")
+    for r in failed:
+        print(f"  {r['run']}: {r.get('status')} {r.get('message', '')}", file=sys.stderr)
+    return EXIT_UNSTABLE if failed else 0
 
 
 def _brief(value, width=72):
