@@ -27,8 +27,7 @@ import numba
 import numpy as np
 
 from . import integrate as ig
-from .bodies import rigid
-from .bodies.coupling import sum_forces
+from .bodies.motion import RigidBodies
 from .fluid.eos import pressure_pass
 from .fluid.interaction import Variant, make_pair_params, pair_pass
 from .kinds import FLUID, WALL_DBC, WALL_MDBC
@@ -158,7 +157,12 @@ class Stepper:
         self.work = np.ones(n, dtype=np.int64)
         self.chunk_max = np.zeros((0, 2))   # per-thread maxima of the last pair pass
         self._cum_work = np.zeros(n, dtype=np.int64)
-        self._init_bodies()
+        self.timings = {"neighbours": 0.0, "interaction": 0.0, "integration": 0.0}
+        self.bodies = RigidBodies(p, state, nf, self.grid, self.timings)
+        self.n_bodies = self.bodies.n
+        self.has_grains, self.bodies_move = self.bodies.has_grains, self.bodies.move
+        if self.has_grains:
+            self.timings["bodies"] = 0.0   # force sums, Newton-Euler, particle placement
         self.has_mdbc = bool(np.any(kind == WALL_MDBC))
         self.has_dbc = bool(np.any(kind == WALL_DBC))
         self.walls_move = any(f is not None for f in p.wall_velocity) and n_solid > 0
@@ -179,149 +183,18 @@ class Stepper:
         self.force_evaluations = 0
         self.mach = {"max_mach": 0.0, "steps_over": 0, "first_time": None,
                      "max_particles_over": 0, "consecutive": 0}
-        self.timings = {"neighbours": 0.0, "interaction": 0.0, "integration": 0.0}
-        if self.has_grains:
-            self.timings["bodies"] = 0.0   # force sums, Newton-Euler, particle placement
         self._surface_table = np.zeros((self.n_bodies, dim))
         if self.surfaces_slide and not self.walls_move:
             self._set_solid_velocity(state.time)   # DBC walls show it from the start
         if self.has_grains:
-            self._place_bodies()
-
-    def _init_bodies(self):
-        """The body table's work space. Walls only: a table of motionless rows."""
-        st, p = self.state, self.p
-        n_walls = len(p.wall_velocity)
-        if not st.bodies:
-            st.bodies = rigid.new_body_table(max(n_walls, 1))
-        b = st.bodies
-        self.n_bodies = nb = b["centre"].shape[0]
-        self.rigid_rows = b["rigid"].astype(bool)
-        self.has_grains = bool(self.rigid_rows.any())
-        moving = np.flatnonzero(self.rigid_rows & ((b["free"] > 0) | self._prescribed_mask()))
-        self.moving_bodies = moving.astype(np.int64)
-        self.bodies_move = moving.size > 0
-        if self.bodies_move and p.integrator != "symplectic":
-            raise ValueError(f"integrator={p.integrator!r} with moving grains: grains are "
-                             f"advanced in both stages of the symplectic scheme; use "
-                             f"integrator='symplectic'")
-        self.body_cols = rigid.lab_columns(p.dim)
-        self.body_rot = np.zeros((nb, 3, 3))
-        self.inv_inertia = np.linalg.inv(b["inertia"])
-        self.body_state_n = {k: np.zeros((nb, b[k].shape[1])) for k in
-                             ("centre", "quat", "vel", "angmom", "omega")}
-        self.external = (np.zeros((nb, 3)) if p.body_external is None
-                         else np.asarray(p.body_external, float))
-        self._force_buf = np.zeros((0, nb, 7))
-        self._wet = np.zeros(nb)
-        self.periodic3 = np.zeros(3, dtype=np.bool_)
-        self.lo3, self.hi3 = np.zeros(3), np.zeros(3)
-        self.periodic3[self.body_cols] = self.grid.periodic
-        self.lo3[self.body_cols], self.hi3[self.body_cols] = self.grid.lo, self.grid.hi
-        # The laminar (Laplacian) viscous term exchanges the traction mu dv/dn with a solid,
-        # not mu (grad v + grad v^T) . n: on a no-slip rigid body rotating at omega in an
-        # incompressible fluid the missing part is -mu omega x n (the fluid's tangential
-        # derivatives at the wall are the body's), whose torque over the surface is
-        # -mu omega (oint r.n dS - V) = -2 mu V omega for any shape, 2D (V: area) or 3D
-        # (divergence theorem), scaled by the wetted fraction of its surface particles
-        # (those within dp of the surface with fluid in reach). Without it a free disk in
-        # shear spins at ~1.7 x G/2 and a spinning disk feels half its torque
-        # (tests/test_grains.py).
-        noslip = np.zeros(nb, dtype=bool)
-        if self.has_grains:
-            solid = slice(self.n_fluid, st.n)
-            np.logical_or.at(noslip, st.arrays["wall_id"][solid], st.arrays["noslip"][solid] > 0)
-        self.noslip_rigid = np.flatnonzero(noslip & self.rigid_rows)
-        self.spin_drag = None
-        if p.nu > 0 and self.noslip_rigid.size:
-            self.spin_drag = 2.0 * p.rho0 * p.nu * b["volume"][self.noslip_rigid]
-            solid = slice(self.n_fluid, st.n)
-            surface = self._surface_particles(st.arrays["normal_body"][solid])
-            self.surface_count = np.bincount(st.arrays["wall_id"][solid][surface],
-                                             minlength=nb)[self.noslip_rigid]
-        # farthest particle from its body's centre: bounds the surface speed |omega| r
-        self.body_reach = np.zeros(nb)
-        if self.has_grains:
-            a = st.arrays
-            solid = slice(self.n_fluid, st.n)
-            r = np.linalg.norm(a["offset"][solid], axis=1)
-            np.maximum.at(self.body_reach, a["wall_id"][solid], r)
-
-    def _surface_particles(self, normal_body):
-        """Solid particles within dp of their body's surface (|normal| = 2 x depth)."""
-        return np.einsum("ij,ij->i", normal_body, normal_body) < (2.0 * self.p.dp) ** 2
-
-    def _add_spin_drag(self, b):
-        """The rigid-rotation torque -2 mu V omega the laminar term misses (see
-        _init_bodies), times each body's wetted fraction (counted by the force sums)."""
-        rows = self.noslip_rigid
-        factor = self.spin_drag * self._wet[rows] / np.maximum(self.surface_count, 1)
-        b["torque"][rows] -= factor[:, None] * b["omega"][rows]
-
-    def _prescribed_mask(self):
-        mask = np.zeros(self.state.bodies["centre"].shape[0], dtype=bool)
-        for row, _, _ in self.p.body_prescribed:
-            mask[row] = True
-        return mask
-
-    def _set_prescribed(self, t, linear=True, angular=True):
-        """Prescribed grains take their declared velocity and/or angular velocity at t."""
-        b = self.state.bodies
-        for row, velocity_at, omega_at in self.p.body_prescribed:
-            if linear:
-                b["vel"][row] = velocity_at(t)
-            if angular:
-                b["omega"][row] = omega_at(t)
-
-    def _place_bodies(self):
-        """Rigid bodies' particles from the table: position, velocity, normal."""
-        a, b = self.state.arrays, self.state.bodies
-        g = self.grid
-        rigid.rotations(b["quat"], self.body_rot)
-        rigid.place_rigid_particles(self.n_fluid, self.state.n, a["wall_id"], b["rigid"],
-                                    b["centre"], self.body_rot, b["vel"], b["omega"],
-                                    a["offset"], a["normal_body"], g.periodic, g.lo, g.hi,
-                                    a["pos"], a["vel"], a["vel_visc"], a["normal"])
-
-    def _advance_bodies(self, t, dt, stage):
-        """Bodies from the table's state to the next stage (rigid.py), then their
-        particles; prescribed grains take their velocities at the stage's end time."""
-        t0 = time.perf_counter()
-        b, n = self.state.bodies, self.body_state_n
-        if stage == "predictor":
-            rigid.bodies_predictor(self.moving_bodies, b["free"], dt, b["centre"], b["quat"],
-                                   b["vel"], b["omega"], b["angmom"], b["force"], b["torque"],
-                                   self.external, b["mass"], self.inv_inertia, n["centre"],
-                                   n["quat"], n["vel"], n["angmom"], n["omega"])
-            self._set_prescribed(t + 0.5 * dt)
-        else:
-            # X^{n+1} needs V^{n+1}; the rotation over the step uses omega^{n+1/2}
-            self._set_prescribed(t + dt, angular=False)
-            rigid.bodies_corrector(self.moving_bodies, b["free"], dt, b["centre"], b["quat"],
-                                   b["vel"], b["omega"], b["angmom"], b["force"], b["torque"],
-                                   self.external, b["mass"], self.inv_inertia, n["centre"],
-                                   n["quat"], n["vel"], n["angmom"], self.periodic3,
-                                   self.lo3, self.hi3)
-            self._set_prescribed(t + dt, linear=False)
-        self._place_bodies()
-        self.timings["bodies"] += time.perf_counter() - t0
-
-    def bodies_max_speed(self):
-        """Largest speed of a moving body's particle: |V| + |omega| r_max."""
-        b = self.state.bodies
-        m = self.moving_bodies
-        if m.size == 0:
-            return 0.0
-        speed = (np.linalg.norm(b["vel"][m], axis=1)
-                 + np.linalg.norm(b["omega"][m], axis=1) * self.body_reach[m])
-        return float(speed.max())
+            self.bodies.place()
 
     def state_replaced(self):
         """Call after the state's arrays were replaced (restart): re-sort everything."""
         self._solids_sorted = False
         self.rates_fresh = False
         if self.has_grains:
-            self._place_bodies()
+            self.bodies.place()
 
     # -- chunks -------------------------------------------------------------------
     def _chunks(self, n):
@@ -399,9 +272,7 @@ class Stepper:
         b = self.state.bodies
         if self.walls_move or self.surfaces_slide:
             self._set_solid_velocity(t)
-        if self.bodies_move:
-            # a grain's surface moves with the grain (the rotation is added per point)
-            self._surface_table[self.moving_bodies] = b["vel"][self.moving_bodies][:, self.body_cols]
+        self.bodies.set_surface_velocities(self._surface_table)
         if self.n_active_mdbc:
             self._mdbc(a["pos"], a["vel"], a["vel_visc"], a["rho"], a["mass"], a["normal"],
                        a["noslip"], a["wall_id"], self._surface_table, b["centre"], b["omega"],
@@ -420,16 +291,7 @@ class Stepper:
         self.rates_fresh = True
         self.timings["interaction"] += time.perf_counter() - t0
         if self.has_grains:
-            t1 = time.perf_counter()
-            bounds = self._chunks(self.n_active)
-            if self._force_buf.shape[0] != bounds.size - 1:
-                self._force_buf = np.zeros((bounds.size - 1, self.n_bodies, 7))
-            sum_forces(self.active, bounds, a["wall_id"], a["pos"], self.acc, a["mass"],
-                       b["centre"], g.periodic, g.lo, g.hi, a["normal_body"],
-                       (2.0 * p.dp) ** 2, self._force_buf, b["force"], b["torque"], self._wet)
-            if self.spin_drag is not None:
-                self._add_spin_drag(b)
-            self.timings["bodies"] += time.perf_counter() - t1
+            self.bodies.sum_forces(self.active, self._chunks(self.n_active), self.acc)
 
     def time_step(self):
         """dt = C_CFL min(dt1, dt2, dt3) (supplement S.3-S.4); records the limiter."""
@@ -497,8 +359,8 @@ class Stepper:
                                self.pos_n, self.vel_n)
             vmax = max(vmax, float(np.linalg.norm(self.wall_velocities(t), axis=1).max()))
         if self.bodies_move:
-            vmax = max(vmax, self.bodies_max_speed())
-            self._advance_bodies(t, dt, "predictor")
+            vmax = max(vmax, self.bodies.max_speed())
+            self.bodies.advance(t, dt, "predictor")
         self._check_half_step(0.5 * dt * vmax)
         self.rates(t + 0.5 * dt)
         if self.walls_move:
@@ -506,7 +368,7 @@ class Stepper:
             ig.solid_corrector(nf, n, a["wall_id"], st.bodies["rigid"], a["pos"], a["vel"], dt,
                                self.pos_n, self.vel_n)
         if self.bodies_move:
-            self._advance_bodies(t, dt, "corrector")
+            self.bodies.advance(t, dt, "corrector")
         ig.corrector(a["pos"], a["vel"], a["rho"], self.acc, self.drho, dt, self.pos_n,
                      self.vel_n, self.rho_n, fb)
         if self.has_dbc:
@@ -597,9 +459,9 @@ class Stepper:
             body = int(a["wall_id"][self.n_fluid:][out][0])
             mask = np.zeros(self.state.n, dtype=bool)
             mask[self.n_fluid:] = out
-            if self.rigid_rows[body]:
-                name = self.p.body_names[body] if body < len(self.p.body_names) else body
-                centre = self.state.bodies["centre"][body][self.body_cols]
+            if self.bodies.rigid_rows[body]:
+                name = self.bodies.name(body)
+                centre = self.state.bodies["centre"][body][self.bodies.cols]
                 self._fail(f"grain '{name}' left the domain ({int(out.sum())} of its particles "
                            f"are outside it; its centre is at {np.round(centre, 6).tolist()}); "
                            f"enlarge scene.domain or keep the grain inside walls",
