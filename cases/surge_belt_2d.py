@@ -90,10 +90,11 @@ def build(p):
     s.add_fluid(Box((0, 0, 0), (lf, 0, hn)),
                 velocity=lambda x: np.stack([uniform_profile(x[:, 2], p), 0 * x[:, 0],
                                              0 * x[:, 0]], axis=1))
-    # the upstream wall as thick as the kernel support, the belt running under it, so no
-    # particle the belt drags into the corner can squeeze through
+    # the upstream wall thicker than the kernel support and reaching below the bed, the
+    # belt ending at it: a thin wall, or a belt running on under it, let a particle the
+    # belt drags into the corner squeeze through (it slid along the belt's surface)
     thick = (math.ceil(2.0 * s.h / dp) + 1) * dp
-    s.add_wall(Plane((0, 0, 0), (0, 0, 1), (-thick, 0, 0), (lbed, 0, 0)), name="belt",
+    s.add_wall(Plane((0, 0, 0), (0, 0, 1), (0, 0, 0), (lbed, 0, 0)), name="belt",
                surface_velocity=(-ub, 0, 0))
     s.add_wall(Box((-thick, 0, -thick), (0, 0, 4 * hn)), name="upstream")
     s.set_hydrostatic_normal_to((0, 0, 1))
