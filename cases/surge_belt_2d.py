@@ -4,7 +4,7 @@ Lapillonne et al. 2025, supplement Figs. S1-S3).
 An inclined channel (slope theta: gravity rotated, g (sin theta, 0, -cos theta), so the
 bed is the x axis and downslope is +x), closed upstream by a wall at x = 0, whose bed is
 a belt sliding upstream at U_b (a wall with a surface velocity: its particles stay in
-place). A fixed volume of fluid settles into a surge whose front stands still in the lab
+place) from `fixed_bed` h_N downstream of that wall. A fixed volume of fluid settles into a surge whose front stands still in the lab
 frame. The flux through every section is then zero, so
 
 * the uniform zone has the depth h_N = sqrt(3 nu U_b / (g sin theta)) and the velocity
@@ -46,6 +46,7 @@ PARAMS = {
     "n_depth": (10, "particles across h_N (h_N / dp)"),
     "length": (30.0, "initial fluid block length in units of h_N"),
     "room": (15.0, "belt beyond the initial front, in h_N"),
+    "fixed_bed": (1.0, "length of motionless bed next to the upstream wall, in h_N"),
     "t_adv": (30.0, "end time in units of h_N / U_b"),
     "window": (0.2, "fraction of the run at its end for the final front velocity"),
     "shifting": ("none", "shifting model"),
@@ -90,12 +91,16 @@ def build(p):
     s.add_fluid(Box((0, 0, 0), (lf, 0, hn)),
                 velocity=lambda x: np.stack([uniform_profile(x[:, 2], p), 0 * x[:, 0],
                                              0 * x[:, 0]], axis=1))
-    # the upstream wall thicker than the kernel support and reaching below the bed, the
-    # belt ending at it: a thin wall, or a belt running on under it, let a particle the
-    # belt drags into the corner squeeze through (it slid along the belt's surface)
+    # The upstream wall is thicker than the kernel support and reaches below the bed, and
+    # the first `fixed_bed` h_N of bed next to it stand still: where a sliding belt meets
+    # the wall the corner is singular (the belt drags the fluid into it), and at
+    # h_N/dp = 20 a particle squeezed into the wall there after 5 s (a thin wall, or a belt
+    # running on under the wall, leaked sooner). The measures start 4 h_N downstream.
     thick = (math.ceil(2.0 * s.h / dp) + 1) * dp
-    s.add_wall(Plane((0, 0, 0), (0, 0, 1), (0, 0, 0), (lbed, 0, 0)), name="belt",
+    fixed = round(p["fixed_bed"] * p["n_depth"]) * dp
+    s.add_wall(Plane((0, 0, 0), (0, 0, 1), (fixed, 0, 0), (lbed, 0, 0)), name="belt",
                surface_velocity=(-ub, 0, 0))
+    s.add_wall(Plane((0, 0, 0), (0, 0, 1), (0, 0, 0), (fixed, 0, 0)), name="fixed_bed")
     s.add_wall(Box((-thick, 0, -thick), (0, 0, 4 * hn)), name="upstream")
     s.set_hydrostatic_normal_to((0, 0, 1))
     # the surge's own speeds set c0, not the drop along the (endless) slope
