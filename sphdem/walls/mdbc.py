@@ -28,7 +28,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..kernels import wendland_alpha, wendland_f, wendland_w
-from ..neighbours import min_image, run_buffers, stencil_runs
+from ..neighbours import min_image, run_buffers, stencil_runs, wrap_coordinate
 
 DET_MIN = 1e-3
 
@@ -133,12 +133,10 @@ def _mdbc_one(b, dim, nsys, pos, vel, vel_visc, rho, mass, normal, noslip, v_wal
     gp0 = pos[b, 0] + normal[b, 0]
     gp1 = pos[b, 1] + normal[b, 1]
     gp2 = pos[b, 2] + normal[b, 2] if dim == 3 else 0.0
-    if periodic[0]:
-        gp0 = _wrap(gp0, grid_lo[0], grid_hi[0])
-    if periodic[1]:
-        gp1 = _wrap(gp1, grid_lo[1], grid_hi[1])
-    if dim == 3 and periodic[2]:
-        gp2 = _wrap(gp2, grid_lo[2], grid_hi[2])
+    gp0 = wrap_coordinate(gp0, 0, periodic, grid_lo, grid_hi)
+    gp1 = wrap_coordinate(gp1, 1, periodic, grid_lo, grid_hi)
+    if dim == 3:
+        gp2 = wrap_coordinate(gp2, 2, periodic, grid_lo, grid_hi)
     # (x, y, z) of the ghost: columns are (x, z) in 2D, (x, y, z) in 3D
     gz = gp1 if dim == 2 else gp2
     gy = gp1 if dim == 3 else 0.0
@@ -319,13 +317,3 @@ def _mdbc_one(b, dim, nsys, pos, vel, vel_visc, rho, mass, normal, noslip, v_wal
         vel_visc[b, 1] = vg1 + (wn - gn) * n1
         if dim == 3:
             vel_visc[b, 2] = vg2 + (wn - gn) * n2
-
-
-@njit(cache=True, inline="always")
-def _wrap(x, lo, hi):
-    length = hi - lo
-    if x >= hi:
-        return x - length
-    if x < lo:
-        return x + length
-    return x
