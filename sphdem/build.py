@@ -7,7 +7,9 @@ import math
 import numpy as np
 
 from .bodies import rigid
-from .bodies.shapes import check_resolvable, grain_particles
+from .bodies.contact import BIG, contact_setup
+from .bodies.materials import material as make_material
+from .bodies.shapes import _Round, check_resolvable, grain_particles
 from .fluid.eos import density_from_pressure, tait_b
 from .geometry import SceneError, fill_region, project, wall_particles
 from .kinds import FLUID, WALL_DBC, WALL_MDBC
@@ -24,6 +26,7 @@ SHIFT_A = {"lind": 0.5, "skillen": 2.0}
 SPLASH_HEADROOM = 4.0
 # Verlet is trusted where the viscous step limit is at least this many acoustic ones
 VERLET_VISCOUS_MARGIN = 10.0
+LOCKED_INERTIA = 1e30   # the rotational inertia factor of a grain with rotation='locked'
 
 
 def _periodic_columns(scene):
@@ -151,7 +154,8 @@ def build(scene):
             # extent along g (projected points: signed extent components would cancel
             # under a rotated g)
             up = -g_np / np.linalg.norm(g_np)
-            room = SPLASH_HEADROOM * _extent_along(fpos, up) + 2.0 * h
+            # (a dry scene: the grains' extent, they bounce)
+            room = SPLASH_HEADROOM * _extent_along(fpos if len(fpos) else allpos, up) + 2.0 * h
             dhi = dhi + np.maximum(up, 0) * room
             dlo = dlo + np.minimum(up, 0) * room
     for k, c in enumerate(pcols):
@@ -229,6 +233,10 @@ def build(scene):
         wall_surface_velocity=wall_surface,
         body_names=tuple(w.name for w in scene.walls) + tuple(g.name for g in scene.grains),
         body_external=body_external, body_prescribed=prescribed)
+    info["warnings"] = []
+    if grains is not None and scene.contacts != "none":
+        params.contact_setup = _contact_setup(scene, grains, n_walls, dlo, dhi, gravity,
+                                              info, state.bodies)
     n_g = 0 if grains is None else len(grains["pos"])
     info.update(n_fluid=n_f, n_wall=n_w - n_g, n_grain_particles=n_g,
                 n_grains=len(scene.grains), n_particles=n_f + n_w, h=h, dp=dp, dim=dim,
@@ -243,7 +251,6 @@ def build(scene):
     cols = [k for k in range(dim) if not periodic[k]] or list(range(dim))
     thin = min(cols, key=lambda k: across[k])
     n_across = int(across[thin])
-    info["warnings"] = []
     if n_across < MIN_PARTICLES_ACROSS and n_f:
         info["warnings"].append(
             f"the fluid is only {n_across} particles across along {names[thin]} "
@@ -299,7 +306,10 @@ def _build_grains(scene, origin):
             check_resolvable(shape, dp)
         except SceneError as exc:
             raise SceneError(f"{where}: {exc}") from None
-        density = g.density if g.density is not None else scene.fluid.rho0
+        density = g.density
+        if density is None:     # a grain given only a material has its density
+            density = (make_material(g.material).density if g.material is not None
+                       else scene.fluid.rho0)
         mass, com, inertia = shape.mass_properties(density)
         try:
             q = rigid.quaternion(g.orientation, dim)
@@ -394,7 +404,9 @@ def _body_table(scene, grains, n_walls):
         table["omega"][row] = grain.angular_velocity_at(0.0)
         table["mass"][row] = g["mass"]
         table["volume"][row] = g["volume"]
-        table["inertia"][row] = g["inertia"]
+        # a locked rotation: inertia x 1e30, so omega = I^-1 L stays 0 to round-off
+        table["inertia"][row] = g["inertia"] * (LOCKED_INERTIA if grain.rotation == "locked"
+                                                 else 1.0)
         table["rigid"][row] = 1
         table["free"][row] = 1 if grain.motion == "free" else 0
         # gravity, and the pressure gradient a periodic body force stands for (rho0 f per
@@ -405,6 +417,113 @@ def _body_table(scene, grains, n_walls):
                                _vector_fn(grain.angular_velocity, 3)))
     table["angmom"][:] = rigid.angular_momentum(table["quat"], table["inertia"], table["omega"])
     return table, external, tuple(prescribed)
+
+
+def _contact_walls(scene):
+    """The walls as contact surfaces (bodies/contact.py primitives, lab 3-vectors; in 2D
+    unbounded along y): a tank is its floor, sides (and lid when closed) as bounded
+    planes, so a grain in a corner touches two of them."""
+    from .geometry import Box, Cylinder, Plane, Sphere, Tank
+    dim = scene.dim
+    out, skipped = [], []
+    for row, w in enumerate(scene.walls):
+        mat = make_material(w.material or scene.default_material)
+        shape = w.shape
+
+        def add(kind, *values):
+            par = np.zeros(12)
+            flat = np.concatenate([np.atleast_1d(np.asarray(v, float)) for v in values])
+            par[:flat.size] = flat
+            out.append({"kind": kind, "par": par, "material": mat, "body": row,
+                        "name": w.name})
+
+        def span(v, lo=True):
+            v = np.asarray(v, float).copy()
+            if dim == 2:
+                v[1] = -BIG if lo else BIG
+            return v
+
+        if isinstance(shape, Tank):
+            lo, hi = span(shape.lo3), span(shape.hi3, False)
+            for k in ([0, 2] if dim == 2 else [0, 1, 2]):
+                faces = [(lo, +1.0)] if (k == 2 and not shape.closed) else [(lo, +1.0), (hi, -1.0)]
+                for corner, sign in faces:
+                    normal = np.zeros(3)
+                    normal[k] = sign
+                    flo, fhi = lo.copy(), hi.copy()
+                    flo[k] = fhi[k] = corner[k]
+                    if k != 2 and not shape.closed:
+                        fhi[2] = BIG
+                    add("plane", corner, normal, flo, fhi)
+        elif isinstance(shape, Box):
+            add("box", span(shape.lo3), span(shape.hi3, False))
+        elif isinstance(shape, Plane):
+            normal = np.asarray(shape.normal3, float).copy()
+            if dim == 2:
+                normal[1] = 0.0
+            normal /= np.linalg.norm(normal)
+            add("plane", np.asarray(shape.point3, float) * ([1, 0, 1] if dim == 2 else 1),
+                normal, span(shape.lo3), span(shape.hi3, False))
+        elif isinstance(shape, Sphere) or (isinstance(shape, Cylinder) and dim == 2):
+            centre = np.asarray(shape.center3, float) * ([1, 0, 1] if dim == 2 else 1)
+            add("sphere", centre, shape.radius)
+        elif isinstance(shape, Cylinder):
+            add("cylinder", shape.center3, shape.axis3, shape.radius, shape.length)
+        else:
+            skipped.append(w.name)
+    return out, skipped
+
+
+def _contact_setup(scene, grains, n_walls, dlo, dhi, gravity, info, table):
+    """The scene's contacts (bodies/contact.py), their time step in `info`, warnings for
+    what has no contact geometry."""
+    dim = scene.dim
+    walls, skipped = _contact_walls(scene)
+    items, without = [], []
+    for k, g in enumerate(grains["list"]):
+        grain, shape = g["grain"], g["shape"]
+        row = n_walls + k
+        if isinstance(shape, _Round):
+            radius = shape.radius
+        else:
+            radius = -BIG       # no contact geometry: never touches
+            without.append(g["name"])
+        inertia = table["inertia"][row]
+        items.append({"name": g["name"], "radius": radius, "mass": g["mass"],
+                      "inertia_scalar": float(inertia[1, 1] if dim == 2
+                                              else np.trace(inertia) / 3.0),
+                      "free": grain.motion == "free",
+                      "material": make_material(grain.material or scene.default_material)})
+    if without:
+        info["warnings"].append(
+            f"grains {without[:5]}{' ...' if len(without) > 5 else ''} are not disks or "
+            f"spheres: they have no contact geometry yet and pass through other grains and "
+            f"walls (only the fluid keeps them apart)")
+    if skipped:
+        info["warnings"].append(f"walls {skipped} (meshes) have no contact geometry yet: "
+                                f"grains pass through them where the fluid does not stop them")
+    touching = [it for it in items if it["radius"] > 0]
+    if not any(it["free"] for it in touching):
+        return None         # nothing that contacts could move
+    speeds = [2.0 * float(np.linalg.norm(g["grain"].velocity_at(0.0))
+                          + np.linalg.norm(g["grain"].angular_velocity_at(0.0)) * g["reach"])
+              for g in grains["list"]]
+    g_abs = float(np.linalg.norm(gravity))
+    fall = math.sqrt(2.0 * g_abs * float(np.abs(dhi - dlo).max())) if g_abs > 0 else 0.0
+    impact = scene.contact_impact_speed or max(max(speeds), fall,
+                                               float(info.get("velocity_scale", 0.0)), 1e-3)
+    radii = np.array([it["radius"] for it in touching])
+    setup = contact_setup(items, walls, dim, n_walls, scene.rolling_resistance,
+                          scene.contact_steps, impact, scene.contact_stiffness_scale,
+                          bound_min=float(radii.min()))
+    info["contact"] = {"model": scene.contacts, "rolling_resistance": scene.rolling_resistance,
+                       "contact_time": setup["contact_time"], "dt_contact": setup["dt_contact"],
+                       "limited_by": setup["contact_time_pair"], "impact_speed": impact,
+                       "materials": setup["materials"], "walls": len(walls),
+                       "stiffness_scale": scene.contact_stiffness_scale}
+    if scene.contact_stiffness_scale != 1.0:
+        info["warnings"].append(setup["softening_warning"])
+    return setup
 
 
 def _vector_fn(declared, dim):

@@ -66,6 +66,23 @@ REGISTRY = {
                             "angular velocity (3-vectors or callables of t): a paddle, a gate",
                             "-"),
     },
+    "contacts": {
+        "hertz_mindlin": Model("hertz_mindlin", "soft-sphere DEM: Hertz normal force (line "
+                               "contact in 2D) with the damping that gives the material's "
+                               "restitution, Mindlin tangential spring with history, Coulomb "
+                               "friction; sub-cycled inside the SPH stage",
+                               "Hertz 1882; Mindlin 1949; Tsuji et al. 1992 Powder Technol. "
+                               "71:239; Cundall & Strack 1979"),
+        "none": Model("none", "grains pass through each other and walls (the fluid alone "
+                      "keeps them apart)", "-"),
+    },
+    "rolling_resistance": {
+        "none": Model("none", "no rolling resistance", "-"),
+        "constant_torque": Model("constant_torque", "M_r = -mu_r R* F_n w/|w|, never "
+                                 "reversing the relative rotation w within a step",
+                                 "Zhou et al. 1999 Physica A 269:536; Ai et al. 2011 "
+                                 "Powder Technol. 206:269"),
+    },
     "slip": {
         "noslip": Model("noslip", "v_b = 2 v_wall - v_ghost in the viscous term (mDBC)",
                         "English et al. 2022"),
@@ -76,7 +93,8 @@ REGISTRY = {
 
 DEFAULTS = {"viscosity": "laminar", "diffusion": "fourtakas", "shifting": "none",
             "integrator": "symplectic",
-            "wall": "mdbc", "slip": "noslip", "motion": "free"}
+            "wall": "mdbc", "slip": "noslip", "motion": "free", "contacts": "hertz_mindlin",
+            "rolling_resistance": "none"}
 
 
 def check(category, name, where=None):

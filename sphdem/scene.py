@@ -51,6 +51,7 @@ class Wall:
     # None, a 3-vector or a callable t -> 3-vector: the wall's surface slides tangentially
     # at this velocity while its particles stay in place (conveyor belt, lid)
     surface_velocity: object = None
+    material: object = None   # contact material (name or Material); None: scene.default_material
 
     def velocity_at(self, t):
         return _vector_at(self.velocity, t)
@@ -83,6 +84,8 @@ class Grain:
     motion: str = "free"
     model: str = "mdbc"
     slip: str = "noslip"
+    material: object = None   # contact material (name or Material); None: scene.default_material
+    rotation: str = "free"    # 'locked': translates only (a sliding block)
 
     def velocity_at(self, t):
         return _vector_at(self.velocity, t)
@@ -165,6 +168,13 @@ class Scene:
         self.output_interval = 0.1
         self.probe_interval = None      # None: output_interval / 10
         self.probes = []
+        # contacts between grains and with walls (bodies/contact.py, METHOD.md section 9)
+        self.contacts = models.DEFAULTS["contacts"]
+        self.rolling_resistance = models.DEFAULTS["rolling_resistance"]
+        self.default_material = "limestone"   # of grains and walls that name none
+        self.contact_steps = 20         # contact time steps per Hertz contact time
+        self.contact_impact_speed = None   # m/s the contact step is set for; None: estimated
+        self.contact_stiffness_scale = 1.0  # < 1 only through soften_contacts()
 
     # -- declarations -----------------------------------------------------------
     def add_fluid(self, shape, velocity=(0.0, 0.0, 0.0)):
@@ -175,19 +185,21 @@ class Scene:
         return self
 
     def add_wall(self, shape, name=None, model=None, slip="noslip", velocity=None, layers=None,
-                 surface_velocity=None):
+                 surface_velocity=None, material=None):
         """A wall of `shape`. `velocity` moves the wall (its particles move with it);
         `surface_velocity` makes its surface slide while its particles stay in place (a
         conveyor belt, a cavity lid), felt by the no-slip condition and the viscous term.
-        Each is a 3-vector or a callable t -> 3-vector."""
+        Each is a 3-vector or a callable t -> 3-vector. `material` (a name in
+        sphdem.bodies.materials.MATERIALS or a Material) is what grains touch; None:
+        scene.default_material."""
         name = name or f"wall{len(self.walls)}"
         self.walls.append(Wall(shape, name, model or models.DEFAULTS["wall"], slip, velocity,
-                               layers, surface_velocity))
+                               layers, surface_velocity, material))
         return self
 
     def add_grain(self, shape, density=None, position=(0.0, 0.0, 0.0), orientation=None,
                   velocity=(0.0, 0.0, 0.0), angular_velocity=(0.0, 0.0, 0.0), name=None,
-                  motion=None, model=None, slip="noslip"):
+                  motion=None, model=None, slip="noslip", material=None, rotation="free"):
         """A rigid grain of `shape` (sphdem.bodies.shapes: Disk, Ellipse, Polygon in 2D;
         Sphere, Ellipsoid, MeshGrain, boulder() in 3D) and `density` (kg/m^3), its centre
         of mass at `position` (3-vector), rotated by `orientation` (2D: angle in radians
@@ -197,12 +209,26 @@ class Scene:
         motion: 'free' (default: moved by the fluid and gravity), 'fixed' (an obstacle)
         or 'prescribed' (follows velocity and angular_velocity, which may be callables of
         t). Fluid particles inside the grain are removed at build. Its surface is
-        no-slip mDBC by default (model='dbc' or slip='freeslip' otherwise)."""
+        no-slip mDBC by default (model='dbc' or slip='freeslip' otherwise).
+
+        material: its contact material (a name in sphdem.bodies.materials.MATERIALS, e.g.
+        'limestone', or a Material); None: scene.default_material. A grain given a
+        material and no density takes the material's density. rotation='locked' keeps
+        a free grain from turning (its rotational inertia is scaled by 1e30): a block
+        that slides."""
         name = name or f"grain{len(self.grains)}"
         self.grains.append(Grain(shape, name, density, tuple(np.asarray(position, float)),
                                  orientation, velocity, angular_velocity,
                                  motion or models.DEFAULTS["motion"],
-                                 model or models.DEFAULTS["wall"], slip))
+                                 model or models.DEFAULTS["wall"], slip, material, rotation))
+        return self
+
+    def soften_contacts(self, factor):
+        """Scale the contact stiffness (E* and G* of every pair) by `factor` < 1 for a
+        longer contact time step; build() warns with the overlap it then permits."""
+        if not 0 < factor <= 1:
+            raise SceneError(f"soften_contacts({factor}): the factor must be in (0, 1]")
+        self.contact_stiffness_scale = float(factor)
         return self
 
     def set_hydrostatic_normal_to(self, bed_normal):
@@ -270,7 +296,12 @@ class Scene:
         models.check("motion", g.motion, f"{where} motion")
         models.check("wall", g.model, f"{where} model")
         models.check("slip", g.slip, f"{where} slip")
-        if g.motion == "free":
+        if g.rotation not in ("free", "locked"):
+            raise SceneError(f"{where} rotation={g.rotation!r}: 'free' or 'locked'")
+        if g.material is not None:
+            from .bodies.materials import material
+            material(g.material)
+        if g.motion == "free" and not (g.density is None and g.material is not None):
             if g.density is None or not (isinstance(g.density, (int, float))
                                          and math.isfinite(g.density) and g.density > 0):
                 raise SceneError(f"{where} density={g.density!r}: a free grain needs a positive "
@@ -338,6 +369,16 @@ class Scene:
                              f"its own name")
         for g in self.grains:
             self._validate_grain(g)
+        models.check("contacts", self.contacts, "contacts")
+        models.check("rolling_resistance", self.rolling_resistance, "rolling_resistance")
+        from .bodies.materials import material
+        material(self.default_material)
+        for w in self.walls:
+            if w.material is not None:
+                material(w.material)
+        if not (isinstance(self.contact_steps, (int, float)) and self.contact_steps >= 5):
+            raise SceneError(f"contact_steps={self.contact_steps}: at least 5 time steps per "
+                             f"contact (20 recommended) resolve a collision")
         moving = [g.name for g in self.grains if g.motion != "fixed"]
         if moving and self.integrator != "symplectic":
             raise SceneError(f"integrator={self.integrator!r} with moving grains {moving[:3]}: "

@@ -44,6 +44,9 @@ MACH_WARN = 0.25     # fluid faster than this x c0 is reported (weak compressibi
 # consecutive steps (sound crosses ~4h meanwhile: the density field has felt it).
 MACH_STOP_FRACTION = 0.05
 MACH_STOP_STEPS = 20
+# a scene with grains and no fluid steps this many contact time steps at a time (the
+# contacts are sub-cycled inside; particles, output and checks once per step)
+DRY_SUBSTEPS = 20
 INTEGRATORS = ("symplectic", "verlet")
 
 
@@ -96,6 +99,8 @@ class StepParams:
     # prescribed grains: (body row, t -> (3,) velocity or None, t -> (3,) angular velocity
     # or None)
     body_prescribed: tuple = ()
+    # contacts between grains and with walls (bodies/contact.py contact_setup), or None
+    contact_setup: dict = None
 
     @property
     def variant(self):
@@ -307,11 +312,19 @@ class Stepper:
         if not math.isfinite(amax) or not math.isfinite(vmax):
             self._fail("non-finite acceleration or velocity in the rates", "nonfinite_rates",
                        None)
+        contacts = self.bodies.contacts
+        if contacts is not None:
+            # reported beside dt1-dt3; contacts are sub-cycled below it, not limiting dt
+            crit["contact"] = contacts.time_step(self.bodies.max_speed())
         self.dt_criteria = crit
+        if contacts is not None and self.n_fluid == 0:
+            self.limiter = "fixed" if p.dt_fixed > 0 else "contact"
+            return p.dt_fixed if p.dt_fixed > 0 else DRY_SUBSTEPS * crit["contact"]
         if p.dt_fixed > 0:
             self.limiter = "fixed"
             return p.dt_fixed
-        self.limiter = min(crit, key=crit.get)
+        fluid = {k: v for k, v in crit.items() if k != "contact"}
+        self.limiter = min(fluid, key=fluid.get)
         return p.cfl * crit[self.limiter]
 
     # -- one step ---------------------------------------------------------------
@@ -361,7 +374,8 @@ class Stepper:
         if self.bodies_move:
             vmax = max(vmax, self.bodies.max_speed())
             self.bodies.advance(t, dt, "predictor")
-        self._check_half_step(0.5 * dt * vmax)
+        if nf:
+            self._check_half_step(0.5 * dt * vmax)
         self.rates(t + 0.5 * dt)
         if self.walls_move:
             self._set_solid_velocity(t + dt)

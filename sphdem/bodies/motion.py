@@ -17,6 +17,7 @@ import time
 
 import numpy as np
 
+from . import contact as dem
 from . import rigid
 from .coupling import sum_forces
 
@@ -56,8 +57,16 @@ class RigidBodies:
         self.lo3[self.cols], self.hi3[self.cols] = grid.lo, grid.hi
         self.reach = np.zeros(nb)     # farthest particle from the centre: |omega| r bound
         self.spin_drag = None
+        self.contacts = None
         if not self.has_grains:
             return
+        if p.contact_setup is not None:
+            self.contacts = dem.Contacts(p.contact_setup, state, self.lo3, self.hi3,
+                                         self.periodic3, p.dim)
+            self.is_moving = np.zeros(nb, dtype=np.uint8)
+            self.is_moving[self.moving] = 1
+            if not np.isfinite(state.bodies["pair_ref"]).any():
+                self.contacts.evaluate(0.0, self._wall_contact_velocity(state.time))
         a = state.arrays
         solid = slice(n_fluid, state.n)
         body = a["wall_id"][solid]
@@ -109,6 +118,17 @@ class RigidBodies:
             b["torque"][rows] -= factor[:, None] * b["omega"][rows]
         self.timings["bodies"] += time.perf_counter() - t0
 
+    def _wall_contact_velocity(self, t, surface=True):
+        """(contact walls, 3) velocity of each contact wall at t: its motion, plus its
+        surface's sliding velocity (a belt) when `surface`."""
+        c, p = self.contacts, self.p
+        out = np.zeros((c.wall_kind.size, 3))
+        for k, row in enumerate(c.wall_body):
+            for table, use in ((p.wall_velocity, True), (p.wall_surface_velocity, surface)):
+                if use and row < len(table) and table[row] is not None:
+                    out[k, self.cols] += table[row](t)
+        return out
+
     def _set_prescribed(self, t, linear=True, angular=True):
         """Prescribed grains take their declared velocity and/or angular velocity at t."""
         b = self.state.bodies
@@ -125,11 +145,17 @@ class RigidBodies:
         t0 = time.perf_counter()
         b, n = self.state.bodies, self.state_n
         if stage == "predictor":
+            torque, external = b["torque"], self.external
+            if self.contacts is not None:   # the total force of step n
+                torque = torque + b["contact_torque"]
+                external = external + b["contact_force"]
             rigid.bodies_predictor(self.moving, b["free"], dt, b["centre"], b["quat"], b["vel"],
-                                   b["omega"], b["angmom"], b["force"], b["torque"],
-                                   self.external, b["mass"], self.inv_inertia, n["centre"],
+                                   b["omega"], b["angmom"], b["force"], torque,
+                                   external, b["mass"], self.inv_inertia, n["centre"],
                                    n["quat"], n["vel"], n["angmom"], n["omega"])
             self._set_prescribed(t + 0.5 * dt)
+        elif self.contacts is not None:
+            self._corrector_with_contacts(t, dt)
         else:
             self._set_prescribed(t + dt, angular=False)
             rigid.bodies_corrector(self.moving, b["free"], dt, b["centre"], b["quat"], b["vel"],
@@ -140,6 +166,40 @@ class RigidBodies:
             self._set_prescribed(t + dt, linear=False)
         self.place()
         self.timings["bodies"] += time.perf_counter() - t0
+
+    def _corrector_with_contacts(self, t, dt):
+        """The corrector as velocity Verlet sub-steps from step n, contacts recomputed in
+        each, the fluid's half-step force and torque held (contact.py docstring)."""
+        b, n, c = self.state.bodies, self.state_n, self.contacts
+        m = self.moving
+        for key in ("centre", "quat", "vel", "angmom"):
+            b[key][m] = n[key][m]
+        free = b["free"]
+        presc = m[free[m] == 0]
+        self._set_prescribed(t + dt, angular=False)
+        # prescribed grains drift at their mean velocity over the step (as rigid.py)
+        b["vel"][presc] = 0.5 * (n["vel"][presc] + b["vel"][presc])
+        free_rows = m[free[m] > 0]
+        R = np.zeros((3, 3))
+        for row in free_rows:
+            rigid._omega_from_angmom(b["quat"][row], self.inv_inertia[row], b["angmom"][row],
+                                     b["omega"][row], R)
+        held_force = b["force"] + self.external
+        held_torque = b["torque"]
+        nsub = c.n_substeps(dt, self.max_speed())
+        if nsub > 1 and not b["contact_count"][c.first:c.first + c.ng].any():
+            # no contact now, and none can start within the step: one sub-step will do
+            # (the fluid step is not dragged down by grains that touch nothing)
+            rows = c.first + np.arange(c.ng)
+            accel = np.linalg.norm(held_force[rows], axis=1) / b["mass"][rows]
+            reach = 2.0 * (self.max_speed() * dt + 0.5 * float(accel.max()) * dt * dt)
+            if c.gap() > reach:
+                nsub = 1
+        motion = self._wall_contact_velocity(t + 0.5 * dt, surface=False)
+        wall_vel = self._wall_contact_velocity(t + 0.5 * dt)
+        c.advance(nsub, dt / nsub, free, self.is_moving, self.inv_inertia, b["mass"],
+                  held_force, held_torque, motion, wall_vel)
+        self._set_prescribed(t + dt)
 
     def max_speed(self):
         """Largest speed of a moving body's particle: |V| + |omega| r_max."""

@@ -17,6 +17,14 @@ from . import atomic_path
 # (field, components, SI unit in 3D)
 FIELDS = (("centre", 3, "m"), ("quat", 4, ""), ("vel", 3, "m/s"), ("omega", 3, "rad/s"),
           ("force", 3, "N"), ("torque", 3, "N m"))
+# with contacts (bodies/contact.py): their force and torque, how many contacts a grain
+# has and the sum of their normal forces
+CONTACT_FIELDS = (("contact_force", 3, "N"), ("contact_torque", 3, "N m"),
+                  ("contact_count", 1, ""), ("contact_normal_force", 1, "N"))
+
+
+def fields_of(bodies):
+    return FIELDS + (CONTACT_FIELDS if "contact_force" in bodies else ())
 
 
 class GrainRecorder:
@@ -29,12 +37,14 @@ class GrainRecorder:
         self.names = list(names)
         self.path = path
         self.dim = dim
-        self.memory = {"time": []} | {f: [] for f, _, _ in FIELDS}
+        self.fields = fields_of(stepper.state.bodies)
+        self.memory = {"time": []} | {f: [] for f, _, _ in self.fields}
 
     def sample(self):
         st = self.stepper.state
         b = st.bodies
-        values = {f: b[f][self.rows].copy() for f, _, _ in FIELDS}
+        values = {f: b[f][self.rows].astype(float).reshape(len(self.rows), k)
+                  for f, k, _ in self.fields}
         if self.path is None:
             self.memory["time"].append(st.time)
             for f in values:
@@ -47,11 +57,12 @@ class GrainRecorder:
                 h.attrs["dim"] = self.dim
                 h.attrs["note"] = ("lab-frame 3-vectors; quat = (w, x, y, z) body -> lab; force "
                                    "and torque (about the centre of mass) are the fluid's, at "
-                                   "the last stage of the step" +
+                                   "the last stage of the step; contact_* those of the "
+                                   "contacts at the end of the step" +
                                    ("; 2D: per unit depth" if self.dim == 2 else ""))
                 h.create_dataset("time", shape=(0,), maxshape=(None,), dtype="f8")
                 h["time"].attrs["units"] = "s"
-                for f, k, unit in FIELDS:
+                for f, k, unit in self.fields:
                     d = h.create_dataset(f, shape=(0, len(self.rows), k),
                                          maxshape=(None, len(self.rows), k), dtype="f8",
                                          chunks=(64, len(self.rows), k))
@@ -59,7 +70,7 @@ class GrainRecorder:
             n = h["time"].shape[0]
             h["time"].resize((n + 1,))
             h["time"][n] = st.time
-            for f, _, _ in FIELDS:
+            for f, _, _ in self.fields:
                 h[f].resize(n + 1, axis=0)
                 h[f][n] = values[f]
 
@@ -70,7 +81,7 @@ class GrainRecorder:
         with h5py.File(self.path, "a") as h:
             keep = int(np.count_nonzero(h["time"][:] <= t_max * (1 + 1e-12)))
             h["time"].resize((keep,))
-            for f, _, _ in FIELDS:
+            for f, _, _ in self.fields:
                 h[f].resize(keep, axis=0)
 
     def series(self):
@@ -80,14 +91,14 @@ class GrainRecorder:
         if not os.path.exists(self.path):
             return {}
         with h5py.File(self.path, "r") as h:
-            return {k: h[k][:] for k in ("time",) + tuple(f for f, _, _ in FIELDS)}
+            return {k: h[k][:] for k in ("time",) + tuple(f for f, _, _ in self.fields)}
 
     def by_name(self):
         """{grain name: {'time': (n,), field: (n, k)}}."""
         s = self.series()
         if not s:
             return {}
-        return {name: {"time": s["time"]} | {f: s[f][:, i] for f, _, _ in FIELDS}
+        return {name: {"time": s["time"]} | {f: s[f][:, i] for f, _, _ in self.fields}
                 for i, name in enumerate(self.names)}
 
     def final_state(self):
@@ -97,7 +108,8 @@ class GrainRecorder:
         for i, name in enumerate(self.names):
             r = self.rows[i]
             out[name] = {"mass": float(b["mass"][r]), "volume": float(b["volume"][r])}
-            out[name] |= {f: b[f][r].tolist() for f, _, _ in FIELDS}
+            out[name] |= {f: np.atleast_1d(b[f][r]).astype(float).tolist()
+                          for f, _, _ in self.fields}
         return out
 
     def write_csv(self, path, described):
@@ -107,13 +119,14 @@ class GrainRecorder:
         with open(tmp, "w", newline="") as f:
             w = csv.writer(f)
             head = ["name", "shape", "motion", "mass", "volume"]
-            for field, k, _ in FIELDS:
-                head += [f"{field}_{c}" for c in (("w", "x", "y", "z") if k == 4 else ("x", "y", "z"))]
+            for field, k, _ in self.fields:
+                head += ([field] if k == 1 else
+                         [f"{field}_{c}" for c in (("w", "x", "y", "z") if k == 4 else ("x", "y", "z"))])
             w.writerow(head)
             for name in self.names:
                 s = state[name]
                 row = [name, *described[name], s["mass"], s["volume"]]
-                for field, _, _ in FIELDS:
+                for field, _, _ in self.fields:
                     row += s[field]
                 w.writerow(row)
         os.replace(tmp, path)

@@ -1,0 +1,826 @@
+"""Contacts between grains and with walls (soft-sphere DEM, METHOD.md section 9): the broad
+phase, the Hertz-Mindlin contact law with per-contact history, and the sub-cycled
+integration of the grains inside an SPH stage. Kernels are numba functions of arrays;
+`Contacts` (below) owns the work space and drives them.
+
+Contact law (materials.py for the pair rules and the damping that gives the restitution
+exactly). For an overlap delta > 0 with unit normal n from grain i to its partner j and
+the relative velocity of i's surface to j's at the contact point, v = v_n n + v_t:
+  normal   F_n = max(k delta^(3/2) + alpha sqrt(m* k) delta^(1/4) v_n, 0),
+           k = 4/3 E* sqrt(R*)                         3D: Hertz, damping of Tsuji et al. 1992
+           F_n = max(k delta + alpha sqrt(m* k) v_n, 0), k = pi/4 E*
+                                                        2D: line contact per unit length
+  tangent  xi += v_t dt (the tangential spring's elongation, carried from step to step and
+           turned into the current tangent plane at its length), k_t = 8 G* sqrt(R* delta)
+           (3D, Mindlin 1949) or 4 G*/E* k (2D: the same ratio of tangential to normal
+           stiffness), F_t = -k_t xi - c_t sqrt(m* k_t) v_t capped at mu F_n (Coulomb; when
+           it slides the spring is reset to -F_t / k_t, Cundall & Strack 1979)
+  rolling  'constant_torque': M_r = -mu_r R* F_n w / |w| for the relative angular velocity
+           w = omega_i - omega_j (Zhou et al. 1999; Ai et al. 2011 model A), limited to
+           the torque that stops w within the step (it never reverses it); 'none'.
+The force -F_n n + F_t acts on i at the middle of the overlap, its opposite on j; torques
+about each centre of mass with minimum-image offsets across periodic axes.
+
+Geometry: disks and spheres analytically, with each other and with walls. Walls are
+planes (a tank is its floor and sides, each a bounded plane: a grain in a corner touches
+two), solid boxes, spheres (disks in 2D) and cylinders, each with its own signed
+distance; a moving wall carries its displacement, a belt its surface velocity.
+
+Broad phase: a cell grid of the grains' bounding spheres (cell >= the largest diameter
+plus a skin) gives candidate pairs i < j within b_i + b_j + skin, kept as a Verlet list
+until a grain has moved skin/2; a list per grain (CSR), built and searched in parallel.
+The history xi lives with the candidate pair and moves with it when the list is rebuilt.
+
+Time stepping (sub-cycling). The corrector of an SPH step restarts the grains from step
+n and integrates them over dt with velocity Verlet (kick-drift-kick) in n_sub equal
+sub-steps of at most the contact time step, recomputing the contacts in each and holding
+the fluid's force and torque of the half step: the fluid step is not dragged down by the
+contact stiffness. Without contacts this is exactly the one-stage corrector of rigid.py.
+The predictor advances the grains with the total force (fluid + contact) of step n. The
+contact time step is the Hertz contact time of the stiffest pair (smallest, stiffest
+grain) at the largest expected impact speed, divided by `steps_per_contact` (20).
+"""
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from ..neighbours import wrap_coordinate
+from . import rigid
+from .materials import contact_time, pair_properties
+
+PLANE, BOX, SPHERE, CYLINDER = 0, 1, 2, 3          # wall primitives (kernel codes)
+WALL_KINDS = {"plane": PLANE, "box": BOX, "sphere": SPHERE, "cylinder": CYLINDER}
+ROLLING = ("none", "constant_torque")
+BIG = 1e30
+
+
+# -- small vector helpers -------------------------------------------------------------
+@njit(cache=True, inline="always")
+def _dot(a, b):
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+@njit(cache=True, inline="always")
+def _cross(a, b, out):
+    out[0] = a[1] * b[2] - a[2] * b[1]
+    out[1] = a[2] * b[0] - a[0] * b[2]
+    out[2] = a[0] * b[1] - a[1] * b[0]
+
+
+@njit(cache=True, inline="always")
+def _min_image(d, k, periodic, lo, hi):
+    if periodic[k]:
+        length = hi[k] - lo[k]
+        if d > 0.5 * length:
+            d -= length
+        elif d < -0.5 * length:
+            d += length
+    return d
+
+
+# -- the contact law ------------------------------------------------------------------
+@njit(cache=True)
+def contact_law(delta, n, vrel, vdrift, wrel, xi, mstar, rstar, istar, prop, law3d, rolling,
+                h, force, moment):
+    """Force on i (`force`) and rolling moment on i (`moment`) of one contact; updates the
+    history `xi` in place by the tangential part of `vdrift` h (the relative motion over
+    the last drift); returns F_n. `vrel`: the relative velocity now (damping, friction).
+    prop = (E*, G*, alpha, c_t, mu, mu_r)."""
+    estar, gstar, alpha, ct, mu, mur = prop[0], prop[1], prop[2], prop[3], prop[4], prop[5]
+    vn = _dot(vrel, n)
+    if law3d:
+        k = 4.0 / 3.0 * estar * math.sqrt(rstar)
+        root = math.sqrt(delta)
+        fn = k * delta * root + alpha * math.sqrt(mstar * k) * math.sqrt(root) * vn
+        kt = 8.0 * gstar * math.sqrt(rstar * delta)
+    else:
+        k = 0.25 * math.pi * estar
+        fn = k * delta + alpha * math.sqrt(mstar * k) * vn
+        kt = 4.0 * gstar / estar * k
+    if fn < 0.0:
+        fn = 0.0
+    # the spring into the current tangent plane, at its length
+    old = math.sqrt(_dot(xi, xi))
+    xin = _dot(xi, n)
+    for d in range(3):
+        xi[d] -= xin * n[d]
+    new = math.sqrt(_dot(xi, xi))
+    if new > 0.0:
+        for d in range(3):
+            xi[d] *= old / new
+    ctk = ct * math.sqrt(mstar * kt)
+    ft2 = 0.0
+    vdn = _dot(vdrift, n)
+    for d in range(3):
+        vt = vrel[d] - vn * n[d]
+        xi[d] += (vdrift[d] - vdn * n[d]) * h
+        force[d] = -kt * xi[d] - ctk * vt
+        ft2 += force[d] * force[d]
+    cap = mu * fn
+    if ft2 > cap * cap:
+        scale = cap / math.sqrt(ft2)
+        for d in range(3):
+            force[d] *= scale
+            xi[d] = -force[d] / kt if kt > 0 else 0.0
+    for d in range(3):
+        force[d] -= fn * n[d]
+        moment[d] = 0.0
+    if rolling == 1 and mur > 0.0:
+        w = math.sqrt(_dot(wrel, wrel))
+        if w > 0.0:
+            m = min(mur * rstar * fn, w * istar / h)
+            for d in range(3):
+                moment[d] = -m * wrel[d] / w
+    return fn
+
+
+# -- walls ----------------------------------------------------------------------------
+@njit(cache=True)
+def wall_distance(kind, par, p, tol, grad):
+    """Signed distance from p to the wall's surface (positive on the open side) and its
+    gradient (the outward normal at the nearest surface point); BIG when p is off a
+    bounded plane's extent (grown by tol)."""
+    if kind == PLANE:
+        d = 0.0
+        for k in range(3):
+            d += (p[k] - par[k]) * par[3 + k]
+            grad[k] = par[3 + k]
+        for k in range(3):
+            q = p[k] - d * par[3 + k]
+            if q < par[6 + k] - tol or q > par[9 + k] + tol:
+                return BIG
+        return d
+    if kind == SPHERE:
+        r = 0.0
+        for k in range(3):
+            grad[k] = p[k] - par[k]
+            r += grad[k] * grad[k]
+        r = math.sqrt(r)
+        for k in range(3):
+            grad[k] = grad[k] / r if r > 0 else 0.0
+        return r - par[3]
+    if kind == BOX:
+        # outside: distance to the clamped point; inside: to the nearest face
+        out2 = 0.0
+        inside = -BIG
+        face = 0
+        for k in range(3):
+            q = max(par[k] - p[k], p[k] - par[3 + k])
+            if q > 0:
+                out2 += q * q
+            if q > inside:
+                inside, face = q, k
+        if out2 > 0:
+            r = math.sqrt(out2)
+            for k in range(3):
+                c = min(max(p[k], par[k]), par[3 + k])
+                grad[k] = (p[k] - c) / r
+            return r
+        for k in range(3):
+            grad[k] = 0.0
+        grad[face] = 1.0 if p[face] - par[3 + face] > par[face] - p[face] else -1.0
+        return inside
+    # CYLINDER: centre par[0:3], unit axis par[3:6], radius par[6], length par[7]
+    t = 0.0
+    for k in range(3):
+        t += (p[k] - par[k]) * par[3 + k]
+    rad = np.empty(3)
+    rr = 0.0
+    for k in range(3):
+        rad[k] = p[k] - par[k] - t * par[3 + k]
+        rr += rad[k] * rad[k]
+    rr = math.sqrt(rr)
+    dr = rr - par[6]
+    da = abs(t) - 0.5 * par[7]
+    sign_t = 1.0 if t >= 0 else -1.0
+    if dr > 0 and da > 0:
+        r = math.sqrt(dr * dr + da * da)
+        for k in range(3):
+            grad[k] = (dr * rad[k] / rr + da * sign_t * par[3 + k]) / r
+        return r
+    if dr > da:
+        for k in range(3):
+            grad[k] = rad[k] / rr if rr > 0 else 0.0
+        return dr
+    for k in range(3):
+        grad[k] = sign_t * par[3 + k]
+    return da
+
+
+@njit(cache=True, parallel=True)
+def wall_contacts(first_row, centre, vel, omega, vel_d, omega_d, radius, inv_mass, inv_inertia_s, mat, wall_kind,
+                  wall_par, wall_mat, wall_shift, wall_vel, wall_xi, wall_on, table, nmat,
+                  law3d, rolling, h, mask3, force, torque, count, normal_force):
+    """Every grain against every wall: force and torque into rows first_row + g of
+    `force`, `torque` (overwritten), touching walls into count, |F_n| into normal_force."""
+    ng = radius.size
+    nw = wall_kind.size
+    for g in prange(ng):
+        b = first_row + g
+        p = np.empty(3)
+        grad = np.empty(3)
+        n = np.empty(3)
+        arm = np.empty(3)
+        vrel = np.empty(3)
+        vdr = np.empty(3)
+        wxr = np.empty(3)
+        f = np.empty(3)
+        m = np.empty(3)
+        tq = np.empty(3)
+        for d in range(3):
+            force[b, d] = 0.0
+            torque[b, d] = 0.0
+        count[b] = 0
+        normal_force[b] = 0.0
+        for w in range(nw):
+            for d in range(3):
+                p[d] = (centre[b, d] - wall_shift[w, d]) * mask3[d]
+            dist = wall_distance(wall_kind[w], wall_par[w], p, radius[g], grad)
+            delta = radius[g] - dist
+            if dist >= BIG or delta <= 0.0 or dist < -radius[g]:
+                wall_on[g, w] = 0
+                for d in range(3):
+                    wall_xi[g, w, d] = 0.0
+                continue
+            for d in range(3):
+                n[d] = -grad[d] * mask3[d]
+                arm[d] = n[d] * (radius[g] - 0.5 * delta)
+            _cross(omega[b], arm, wxr)
+            for d in range(3):
+                vrel[d] = (vel[b, d] + wxr[d] - wall_vel[w, d]) * mask3[d]
+            _cross(omega_d[b], arm, wxr)
+            for d in range(3):
+                vdr[d] = (vel_d[b, d] + wxr[d] - wall_vel[w, d]) * mask3[d]
+            prop = table[mat[g] * nmat + wall_mat[w]]
+            fn = contact_law(delta, n, vrel, vdr, omega[b], wall_xi[g, w], 1.0 / inv_mass[g],
+                             radius[g], 1.0 / inv_inertia_s[g], prop, law3d, rolling, h, f, m)
+            wall_on[g, w] = 1
+            _cross(arm, f, tq)
+            for d in range(3):
+                force[b, d] += f[d]
+                torque[b, d] += tq[d] + m[d]
+            count[b] += 1
+            normal_force[b] += fn
+
+
+# -- grain pairs ----------------------------------------------------------------------
+@njit(cache=True)
+def bin_grains(centre, first_row, lo, cell, ncell, cell_of, order, cell_start):
+    """Counting sort of the grains by the cell of their centre (clamped into the grid)."""
+    ng = cell_of.size
+    total = ncell[0] * ncell[1] * ncell[2]
+    cell_start[:] = 0
+    for g in range(ng):
+        idx = 0
+        for k in range(3):
+            c = int(math.floor((centre[first_row + g, k] - lo[k]) / cell[k]))
+            c = min(max(c, 0), ncell[k] - 1)
+            idx = idx * ncell[k] + c
+        cell_of[g] = idx
+        cell_start[idx + 1] += 1
+    for c in range(total):
+        cell_start[c + 1] += cell_start[c]
+    fill = cell_start[:-1].copy()
+    for g in range(ng):
+        c = cell_of[g]
+        order[fill[c]] = g
+        fill[c] += 1
+
+
+@njit(cache=True, inline="always")
+def _axis_cells(c, n, periodic, out):
+    """The distinct neighbouring cell indices of c along one axis (1 to 3 of them)."""
+    m = 0
+    for off in (-1, 0, 1):
+        x = c + off
+        if periodic:
+            x = (x + n) % n
+        elif x < 0 or x >= n:
+            continue
+        dup = False
+        for q in range(m):
+            if out[q] == x:
+                dup = True
+        if not dup:
+            out[m] = x
+            m += 1
+    return m
+
+
+@njit(cache=True, parallel=True)
+def candidate_pairs(centre, first_row, bound, skin, lo, cell, ncell, periodic, plo, phi,
+                    cell_of, order, cell_start, counts, start, partner, fill_pass):
+    """Pairs i < j whose bounding spheres are within skin: counted (fill_pass False) into
+    counts, or written (True) into partner[start[i]:start[i+1]]."""
+    ng = cell_of.size
+    for i in prange(ng):
+        cx = np.empty(3, np.int64)
+        cy = np.empty(3, np.int64)
+        cz = np.empty(3, np.int64)
+        idx = cell_of[i]
+        c2 = idx % ncell[2]
+        c1 = (idx // ncell[2]) % ncell[1]
+        c0 = idx // (ncell[2] * ncell[1])
+        n0 = _axis_cells(c0, ncell[0], periodic[0], cx)
+        n1 = _axis_cells(c1, ncell[1], periodic[1], cy)
+        n2 = _axis_cells(c2, ncell[2], periodic[2], cz)
+        k = start[i] if fill_pass else 0
+        bi = first_row + i
+        for a in range(n0):
+            for b in range(n1):
+                for c in range(n2):
+                    cc = (cx[a] * ncell[1] + cy[b]) * ncell[2] + cz[c]
+                    for s in range(cell_start[cc], cell_start[cc + 1]):
+                        j = order[s]
+                        if j <= i:
+                            continue
+                        bj = first_row + j
+                        r2 = 0.0
+                        for d in range(3):
+                            dd = _min_image(centre[bj, d] - centre[bi, d], d, periodic, plo, phi)
+                            r2 += dd * dd
+                        reach = bound[i] + bound[j] + skin
+                        if r2 < reach * reach:
+                            if fill_pass:
+                                partner[k] = j
+                            k += 1
+        if not fill_pass:
+            counts[i] = k
+
+
+@njit(cache=True, parallel=True)
+def carry_history(old_start, old_partner, old_xi, old_on, start, partner, xi, on):
+    """The history of pairs that stay candidates moves to their place in the new list."""
+    ng = start.size - 1
+    for i in prange(ng):
+        for k in range(start[i], start[i + 1]):
+            j = partner[k]
+            for d in range(3):
+                xi[k, d] = 0.0
+            on[k] = 0
+            for q in range(old_start[i], old_start[i + 1]):
+                if old_partner[q] == j:
+                    for d in range(3):
+                        xi[k, d] = old_xi[q, d]
+                    on[k] = old_on[q]
+                    break
+
+
+@njit(cache=True, parallel=True)
+def pair_contacts(first_row, start, partner, xi, on, centre, vel, omega, vel_d, omega_d,
+                  radius, inv_mass,
+                  inv_inertia_s, mat, table, nmat, law3d, rolling, h, periodic, plo, phi, mask3,
+                  pair_force, pair_ti, pair_tj, pair_fn):
+    """Sphere/disk pairs: force on i, torques on i and j, |F_n| per candidate pair."""
+    ng = start.size - 1
+    for i in prange(ng):
+        n = np.empty(3)
+        ai = np.empty(3)
+        aj = np.empty(3)
+        vi = np.empty(3)
+        vj = np.empty(3)
+        vrel = np.empty(3)
+        vdr = np.empty(3)
+        wrel = np.empty(3)
+        f = np.empty(3)
+        m = np.empty(3)
+        bi = first_row + i
+        for k in range(start[i], start[i + 1]):
+            j = partner[k]
+            bj = first_row + j
+            r2 = 0.0
+            for d in range(3):
+                n[d] = _min_image(centre[bj, d] - centre[bi, d], d, periodic, plo, phi) * mask3[d]
+                r2 += n[d] * n[d]
+            dist = math.sqrt(r2)
+            delta = radius[i] + radius[j] - dist
+            if delta <= 0.0 or dist == 0.0:
+                on[k] = 0
+                pair_fn[k] = 0.0
+                for d in range(3):
+                    xi[k, d] = 0.0
+                    pair_force[k, d] = 0.0
+                    pair_ti[k, d] = 0.0
+                    pair_tj[k, d] = 0.0
+                continue
+            for d in range(3):
+                n[d] /= dist
+                ai[d] = n[d] * (radius[i] - 0.5 * delta)
+                aj[d] = -n[d] * (radius[j] - 0.5 * delta)
+            _cross(omega[bi], ai, vi)
+            _cross(omega[bj], aj, vj)
+            for d in range(3):
+                vrel[d] = (vel[bi, d] + vi[d] - vel[bj, d] - vj[d]) * mask3[d]
+                wrel[d] = omega[bi, d] - omega[bj, d]
+            _cross(omega_d[bi], ai, vi)
+            _cross(omega_d[bj], aj, vj)
+            for d in range(3):
+                vdr[d] = (vel_d[bi, d] + vi[d] - vel_d[bj, d] - vj[d]) * mask3[d]
+            # fixed and prescribed grains have zero inverse mass and inertia
+            mstar = 1.0 / (inv_mass[i] + inv_mass[j])
+            rstar = radius[i] * radius[j] / (radius[i] + radius[j])
+            istar = 1.0 / (inv_inertia_s[i] + inv_inertia_s[j])
+            prop = table[mat[i] * nmat + mat[j]]
+            pair_fn[k] = contact_law(delta, n, vrel, vdr, wrel, xi[k], mstar, rstar, istar, prop,
+                                     law3d, rolling, h, f, m)
+            on[k] = 1
+            _cross(ai, f, vi)
+            _cross(aj, f, vj)
+            for d in range(3):
+                pair_force[k, d] = f[d]
+                pair_ti[k, d] = vi[d] + m[d]
+                pair_tj[k, d] = -vj[d] - m[d]
+
+
+@njit(cache=True)
+def add_pairs(first_row, start, partner, on, pair_force, pair_ti, pair_tj, pair_fn, force,
+              torque, count, normal_force):
+    """Pair forces and torques into the grains' rows (serial: no write conflicts)."""
+    ng = start.size - 1
+    for i in range(ng):
+        bi = first_row + i
+        for k in range(start[i], start[i + 1]):
+            if not on[k]:
+                continue
+            bj = first_row + partner[k]
+            for d in range(3):
+                force[bi, d] += pair_force[k, d]
+                force[bj, d] -= pair_force[k, d]
+                torque[bi, d] += pair_ti[k, d]
+                torque[bj, d] += pair_tj[k, d]
+            count[bi] += 1
+            count[bj] += 1
+            normal_force[bi] += pair_fn[k]
+            normal_force[bj] += pair_fn[k]
+
+
+@njit(cache=True)
+def max_displacement2(centre, first_row, ref, periodic, plo, phi):
+    worst = 0.0
+    for g in range(ref.shape[0]):
+        r2 = 0.0
+        for d in range(3):
+            dd = _min_image(centre[first_row + g, d] - ref[g, d], d, periodic, plo, phi)
+            r2 += dd * dd
+        worst = max(worst, r2)
+    return worst
+
+
+# -- sub-stepping ---------------------------------------------------------------------
+@njit(cache=True)
+def kick(first_row, ng, free, half, vel, angmom, omega, quat, inv_inertia, mass, held_force,
+         held_torque, cforce, ctorque, mask3):
+    """V += half (F_held + F_contact)/M, L += half (T_held + T_contact) for free grains."""
+    R = np.empty((3, 3))
+    for g in range(ng):
+        b = first_row + g
+        if not free[b]:
+            continue
+        for d in range(3):
+            vel[b, d] += half * (held_force[b, d] + cforce[b, d]) / mass[b] * mask3[d]
+            angmom[b, d] += half * (held_torque[b, d] + ctorque[b, d])
+        rigid._omega_from_angmom(quat[b], inv_inertia[b], angmom[b], omega[b], R)
+
+
+@njit(cache=True)
+def predict_velocity(first_row, ng, free, half, vel, angmom, quat, inv_inertia, mass,
+                     held_force, held_torque, cforce, ctorque, mask3, vel_p, omega_p, omega):
+    """The velocities at the end of a drift, V + half (F_held + F_contact)/M with the
+    contact force of the last evaluation: the contact damping and friction act at them
+    (the half-step velocity would lag them by half a sub-step, a first-order error in
+    the restitution). Grains not free keep theirs."""
+    R = np.empty((3, 3))
+    L = np.empty(3)
+    for g in range(ng):
+        b = first_row + g
+        for d in range(3):
+            vel_p[b, d] = vel[b, d]
+            omega_p[b, d] = omega[b, d]
+        if not free[b]:
+            continue
+        for d in range(3):
+            vel_p[b, d] += half * (held_force[b, d] + cforce[b, d]) / mass[b] * mask3[d]
+            L[d] = angmom[b, d] + half * (held_torque[b, d] + ctorque[b, d])
+        rigid._omega_from_angmom(quat[b], inv_inertia[b], L, omega_p[b], R)
+
+
+@njit(cache=True)
+def drift(first_row, ng, moving, free, h, centre, quat, vel, angmom, omega, inv_inertia,
+          periodic, lo, hi):
+    """X += h V, orientation over h at constant L (free) or omega (prescribed)."""
+    zero = np.zeros(3)
+    R = np.empty((3, 3))
+    for g in range(ng):
+        b = first_row + g
+        if not moving[b]:
+            continue
+        for d in range(3):
+            centre[b, d] = wrap_coordinate(centre[b, d] + h * vel[b, d], d, periodic, lo, hi)
+        rigid._orientation_rk4(quat[b], angmom[b], zero, h, inv_inertia[b], free[b],
+                               omega[b], quat[b])
+        if free[b]:
+            rigid._omega_from_angmom(quat[b], inv_inertia[b], angmom[b], omega[b], R)
+
+
+@njit(cache=True)
+def min_gap(first_row, centre, radius, start, partner, wall_kind, wall_par, wall_shift,
+            periodic, plo, phi, mask3):
+    """Smallest surface gap between candidate pairs and between grains and walls (negative
+    where they overlap)."""
+    gap = BIG
+    p = np.empty(3)
+    grad = np.empty(3)
+    for g in range(radius.size):
+        if radius[g] <= 0.0:
+            continue
+        b = first_row + g
+        for w in range(wall_kind.size):
+            for d in range(3):
+                p[d] = (centre[b, d] - wall_shift[w, d]) * mask3[d]
+            dist = wall_distance(wall_kind[w], wall_par[w], p, radius[g], grad)
+            gap = min(gap, dist - radius[g])
+        for k in range(start[g], start[g + 1]):
+            bj = first_row + partner[k]
+            r2 = 0.0
+            for d in range(3):
+                dd = _min_image(centre[bj, d] - centre[b, d], d, periodic, plo, phi) * mask3[d]
+                r2 += dd * dd
+            gap = min(gap, math.sqrt(r2) - radius[g] - radius[partner[k]])
+    return gap
+
+
+@njit(cache=True)
+def subcycle(nsub, h, first, free, moving, centre, quat, vel, angmom, omega, inv_inertia,
+             mass, held_force, held_torque, cforce, ctorque, count, normal_force, vel_p,
+             omega_p, wall_shift, wall_motion, wall_vel, radius, inv_mass, inv_inertia_s,
+             mat, wall_kind, wall_par, wall_mat, wall_xi, wall_on, table, nmat, law3d,
+             rolling, start, partner, xi, on, pair_force, pair_ti, pair_tj, pair_fn, ref,
+             half_skin2, periodic, lo, hi, mask3):
+    """Up to nsub velocity-Verlet sub-steps of h with the contacts recomputed in each
+    (module docstring); stops early, returning the sub-steps done, when a grain has moved
+    half the skin since the candidate list was built (the caller rebuilds it)."""
+    ng = radius.size
+    for k in range(nsub):
+        kick(first, ng, free, 0.5 * h, vel, angmom, omega, quat, inv_inertia, mass,
+             held_force, held_torque, cforce, ctorque, mask3)
+        drift(first, ng, moving, free, h, centre, quat, vel, angmom, omega, inv_inertia,
+              periodic, lo, hi)
+        for w in range(wall_motion.shape[0]):
+            for d in range(3):
+                wall_shift[w, d] += h * wall_motion[w, d]
+        predict_velocity(first, ng, free, 0.5 * h, vel, angmom, quat, inv_inertia, mass,
+                         held_force, held_torque, cforce, ctorque, mask3, vel_p, omega_p,
+                         omega)
+        wall_contacts(first, centre, vel_p, omega_p, vel, omega, radius, inv_mass,
+                      inv_inertia_s, mat, wall_kind, wall_par, wall_mat, wall_shift, wall_vel,
+                      wall_xi, wall_on, table, nmat, law3d, rolling, h, mask3, cforce,
+                      ctorque, count, normal_force)
+        if partner.size:
+            pair_contacts(first, start, partner, xi, on, centre, vel_p, omega_p, vel, omega,
+                          radius, inv_mass, inv_inertia_s, mat, table, nmat, law3d, rolling,
+                          h, periodic, lo, hi, mask3, pair_force, pair_ti, pair_tj, pair_fn)
+            add_pairs(first, start, partner, on, pair_force, pair_ti, pair_tj, pair_fn,
+                      cforce, ctorque, count, normal_force)
+        kick(first, ng, free, 0.5 * h, vel, angmom, omega, quat, inv_inertia, mass,
+             held_force, held_torque, cforce, ctorque, mask3)
+        if max_displacement2(centre, first, ref, periodic, lo, hi) > half_skin2:
+            return k + 1
+    return nsub
+
+
+class Contacts:
+    """The contact work space of a scene with grains (see the module docstring). Its
+    persistent state lives in `state.bodies` under the keys CONTACT_STATE, so it is
+    checkpointed with the body table and a restart continues bit for bit."""
+
+    def __init__(self, setup, state, grid_lo3, grid_hi3, periodic3, dim):
+        self.s = setup
+        self.state = state
+        self.dim = dim
+        self.law3d = dim == 3
+        self.mask3 = np.array([1.0, 0.0, 1.0]) if dim == 2 else np.ones(3)
+        self.periodic3 = periodic3
+        self.lo3, self.hi3 = grid_lo3.copy(), grid_hi3.copy()
+        if dim == 2:
+            self.lo3[1], self.hi3[1] = -1.0, 1.0
+        s = setup
+        self.first, self.ng = s["first_row"], s["radius"].size
+        self.radius = s["radius"]
+        self.bound = s["radius"]
+        self.inv_mass = s["inv_mass"]
+        self.inv_inertia_s = s["inv_inertia_scalar"]
+        self.mat = s["material_index"]
+        self.table, self.nmat = s["pair_table"], s["n_materials"]
+        self.rolling = ROLLING.index(s["rolling"])
+        self.wall_kind, self.wall_par = s["wall_kind"], s["wall_par"]
+        self.wall_mat, self.wall_body = s["wall_material"], s["wall_body"]
+        self.skin = 0.2 * s["bound_min"]
+        diameter = 2.0 * float(self.bound.max()) + self.skin
+        extent = self.hi3 - self.lo3
+        self.ncell = np.maximum(np.floor(extent / diameter), 1).astype(np.int64)
+        if dim == 2:
+            self.ncell[1] = 1
+        self.cell = extent / self.ncell
+        self.cell_of = np.zeros(self.ng, np.int64)
+        self.order = np.zeros(self.ng, np.int64)
+        self.cell_start = np.zeros(int(np.prod(self.ncell)) + 1, np.int64)
+        self.counts = np.zeros(self.ng, np.int64)
+        self.dt_contact = s["dt_contact"]
+        self.n_builds = 0
+        self.substeps = 0
+        b = state.bodies
+        if "pair_start" not in b:
+            self.reset_state()
+
+    # -- persistent state ---------------------------------------------------------
+    def reset_state(self):
+        b, ng, nw = self.state.bodies, self.ng, self.wall_kind.size
+        nb = b["centre"].shape[0]
+        b["contact_force"] = np.zeros((nb, 3))
+        b["contact_torque"] = np.zeros((nb, 3))
+        b["contact_count"] = np.zeros(nb, np.int64)
+        b["contact_normal_force"] = np.zeros(nb)
+        b["pair_start"] = np.zeros(ng + 1, np.int64)
+        b["pair_partner"] = np.zeros(0, np.int64)
+        b["pair_xi"] = np.zeros((0, 3))
+        b["pair_on"] = np.zeros(0, np.uint8)
+        b["pair_ref"] = np.full((ng, 3), np.inf)
+        b["wall_xi"] = np.zeros((ng, max(nw, 1), 3))
+        b["wall_on"] = np.zeros((ng, max(nw, 1)), np.uint8)
+        b["wall_shift"] = np.zeros((max(nw, 1), 3))
+        self._pair_work(0)
+
+    def _pair_work(self, n):
+        self.pair_force = np.zeros((n, 3))
+        self.pair_ti = np.zeros((n, 3))
+        self.pair_tj = np.zeros((n, 3))
+        self.pair_fn = np.zeros(n)
+
+    def _rebuild_if_needed(self):
+        b = self.state.bodies
+        moved2 = max_displacement2(b["centre"], self.first, b["pair_ref"], self.periodic3,
+                                   self.lo3, self.hi3)
+        if moved2 <= (0.5 * self.skin) ** 2:
+            if self.pair_force.shape[0] != b["pair_partner"].size:
+                self._pair_work(b["pair_partner"].size)
+            return
+        bin_grains(b["centre"], self.first, self.lo3, self.cell, self.ncell, self.cell_of,
+                   self.order, self.cell_start)
+        start = np.zeros(self.ng + 1, np.int64)
+        args = (b["centre"], self.first, self.bound, self.skin, self.lo3, self.cell,
+                self.ncell, self.periodic3, self.lo3, self.hi3, self.cell_of, self.order,
+                self.cell_start, self.counts, start)
+        candidate_pairs(*args, np.zeros(0, np.int64), False)
+        np.cumsum(self.counts, out=start[1:])
+        partner = np.zeros(int(start[-1]), np.int64)
+        candidate_pairs(*args, partner, True)
+        xi = np.zeros((partner.size, 3))
+        on = np.zeros(partner.size, np.uint8)
+        carry_history(b["pair_start"], b["pair_partner"], b["pair_xi"], b["pair_on"], start,
+                      partner, xi, on)
+        b["pair_start"], b["pair_partner"], b["pair_xi"], b["pair_on"] = start, partner, xi, on
+        b["pair_ref"] = b["centre"][self.first:self.first + self.ng].copy()
+        self._pair_work(partner.size)
+        self.n_builds += 1
+
+    def evaluate(self, h, wall_vel, vel=None, omega=None):
+        """Contact force and torque on every grain at the table's state, the histories
+        advanced by the relative motion over h (0 at the first evaluation) at the table's
+        velocities; damping and friction at `vel`, `omega` (default: the table's)."""
+        b = self.state.bodies
+        self._rebuild_if_needed()
+        vel = b["vel"] if vel is None else vel
+        omega = b["omega"] if omega is None else omega
+        wall_contacts(self.first, b["centre"], vel, omega, b["vel"], b["omega"], self.radius, self.inv_mass,
+                      self.inv_inertia_s, self.mat, self.wall_kind, self.wall_par, self.wall_mat,
+                      b["wall_shift"], wall_vel, b["wall_xi"], b["wall_on"], self.table,
+                      self.nmat, self.law3d, self.rolling, h, self.mask3, b["contact_force"],
+                      b["contact_torque"], b["contact_count"], b["contact_normal_force"])
+        if b["pair_partner"].size:
+            pair_contacts(self.first, b["pair_start"], b["pair_partner"], b["pair_xi"],
+                          b["pair_on"], b["centre"], vel, omega, b["vel"], b["omega"],
+                          self.radius,
+                          self.inv_mass, self.inv_inertia_s, self.mat, self.table, self.nmat,
+                          self.law3d, self.rolling, h, self.periodic3, self.lo3, self.hi3,
+                          self.mask3, self.pair_force, self.pair_ti, self.pair_tj,
+                          self.pair_fn)
+            add_pairs(self.first, b["pair_start"], b["pair_partner"], b["pair_on"],
+                      self.pair_force, self.pair_ti, self.pair_tj, self.pair_fn,
+                      b["contact_force"], b["contact_torque"], b["contact_count"],
+                      b["contact_normal_force"])
+
+    def advance(self, nsub, h, free, moving, inv_inertia, mass, held_force, held_torque,
+                wall_motion, wall_vel):
+        """nsub sub-steps of h from the table's state (`subcycle`), the candidate list
+        rebuilt whenever a grain has moved half the skin."""
+        b = self.state.bodies
+        vel_p, omega_p = b["vel"].copy(), b["omega"].copy()
+        done = 0
+        while done < nsub:
+            self._rebuild_if_needed()
+            done += subcycle(
+                nsub - done, h, self.first, free, moving, b["centre"], b["quat"], b["vel"],
+                b["angmom"], b["omega"], inv_inertia, mass, held_force, held_torque,
+                b["contact_force"], b["contact_torque"], b["contact_count"],
+                b["contact_normal_force"], vel_p, omega_p, b["wall_shift"], wall_motion,
+                wall_vel, self.radius, self.inv_mass, self.inv_inertia_s, self.mat,
+                self.wall_kind, self.wall_par, self.wall_mat, b["wall_xi"], b["wall_on"],
+                self.table, self.nmat, self.law3d, self.rolling, b["pair_start"],
+                b["pair_partner"], b["pair_xi"], b["pair_on"], self.pair_force, self.pair_ti,
+                self.pair_tj, self.pair_fn, b["pair_ref"], (0.5 * self.skin) ** 2,
+                self.periodic3, self.lo3, self.hi3, self.mask3)
+        self.substeps += nsub
+
+    def gap(self):
+        """Smallest gap between grains, and between grains and walls."""
+        b = self.state.bodies
+        self._rebuild_if_needed()
+        return min_gap(self.first, b["centre"], self.radius, b["pair_start"],
+                       b["pair_partner"], self.wall_kind, self.wall_par, b["wall_shift"],
+                       self.periodic3, self.lo3, self.hi3, self.mask3)
+
+    def time_step(self, grain_speed=0.0):
+        """The contact time step; a Hertz contact shortens as v^(-1/5), so grains faster
+        than the impact speed it was set for (two of them head on) shorten it."""
+        v = 2.0 * grain_speed
+        v0 = self.s["impact_speed"]
+        if self.law3d and v > v0:
+            return self.dt_contact * (v0 / v) ** 0.2
+        return self.dt_contact
+
+    def n_substeps(self, dt, grain_speed=0.0):
+        return max(1, int(math.ceil(dt / self.time_step(grain_speed) * (1.0 - 1e-12))))
+
+
+def _peak_overlap(pair, mstar, rstar, speed, dim):
+    """Largest overlap of an elastic collision at `speed` (Hertz 1882; linear: v/omega)."""
+    if dim == 3:
+        return (15.0 * mstar * speed ** 2 / (16.0 * pair["estar"] * math.sqrt(rstar))) ** 0.4
+    return speed * math.sqrt(mstar / (0.25 * math.pi * pair["estar"]))
+
+
+def contact_setup(grains, walls, dim, first_row, rolling, steps_per_contact, impact_speed,
+                  stiffness_scale=1.0, bound_min=None):
+    """The constant part of a scene's contacts. `grains`: dicts with radius, mass,
+    inertia_scalar, material (Material); `walls`: dicts with kind, par (12), material,
+    body (row). Returns the arrays `Contacts` uses, the contact time step and what it
+    is limited by."""
+    mats = []
+    for item in list(grains) + list(walls):
+        if item["material"] not in mats:
+            mats.append(item["material"])
+    nm = len(mats)
+    table = np.zeros((nm * nm, 6))
+    props = {}
+    for a in range(nm):
+        for c in range(nm):
+            pp = pair_properties(mats[a], mats[c], dim)
+            pp["estar"] *= stiffness_scale
+            pp["gstar"] *= stiffness_scale
+            props[(a, c)] = pp
+            table[a * nm + c] = (pp["estar"], pp["gstar"], pp["alpha"],
+                                 pp["tangential_damping"], pp["friction"],
+                                 pp["rolling_friction"])
+    gm = np.array([mats.index(g["material"]) for g in grains], np.int64)
+    radius = np.array([g["radius"] for g in grains], float)
+    # fixed and prescribed grains take any blow: an infinite mass
+    free = np.array([g["free"] for g in grains], bool)
+    inv_mass = np.where(free, 1.0 / np.array([g["mass"] for g in grains], float), 0.0)
+    inv_inertia = np.where(free, 1.0 / np.array([g["inertia_scalar"] for g in grains], float),
+                           0.0)
+    mass = np.where(free, 1.0 / np.maximum(inv_mass, 1e-300), np.inf)
+    # the stiffest (shortest) collision: each grain against its own kind and every wall
+    worst, why, peak = math.inf, "", (0.0, 1.0)
+    touching = np.flatnonzero(radius > 0)
+    for g in touching:
+        mg = mass[g] if np.isfinite(mass[g]) else 1e300
+        cases = [(props[(gm[g], c)], 0.5 * mg, 0.5 * radius[g], "its like")
+                 for c in set(int(x) for x in gm[touching])]
+        cases += [(props[(gm[g], mats.index(w["material"]))], mg, radius[g],
+                   f"wall '{w['name']}'") for w in walls]
+        for pair, mstar, rstar, other in cases:
+            if not np.isfinite(mass[g]):
+                continue        # a fixed grain does not move: its partner's case counts
+            t = contact_time(pair, mstar, rstar, impact_speed, dim)
+            if t < worst:
+                worst, why = t, f"grain '{grains[g]['name']}' against {other}"
+                peak = (_peak_overlap(pair, mstar, rstar, impact_speed, dim), radius[g])
+    if not math.isfinite(worst):
+        raise ValueError("contacts need at least one free disk or sphere")
+    warning = (f"contact stiffness scaled by {stiffness_scale:g} (scene.soften_contacts): "
+               f"a collision at {impact_speed:.3g} m/s now overlaps up to {peak[0]:.3g} m, "
+               f"{peak[0] / peak[1]:.2%} of the radius of {why.split(' against')[0]}, "
+               f"{stiffness_scale ** (-0.4 if dim == 3 else -0.5):.3g} x the true overlap")
+    kinds = np.array([WALL_KINDS[w["kind"]] for w in walls], np.int64)
+    par = np.array([w["par"] for w in walls], float).reshape(len(walls), 12)
+    return {"first_row": first_row, "radius": radius, "inv_mass": inv_mass,
+            "inv_inertia_scalar": inv_inertia,
+            "material_index": gm, "pair_table": table, "n_materials": nm,
+            "rolling": rolling, "wall_kind": kinds, "wall_par": par,
+            "wall_material": np.array([mats.index(w["material"]) for w in walls], np.int64),
+            "wall_body": np.array([w["body"] for w in walls], np.int64),
+            "dt_contact": worst / steps_per_contact, "contact_time": worst,
+            "contact_time_pair": why, "impact_speed": impact_speed,
+            "materials": [m.name for m in mats], "softening_warning": warning,
+            "bound_min": float(radius[touching].min()) if bound_min is None else bound_min}

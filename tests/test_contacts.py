@@ -1,0 +1,254 @@
+"""DEM contacts (sphdem/bodies/contact.py, materials.py) against analytical mechanics:
+restitution and contact time of normal impacts (Hertz 1882; Johnson 1985 eq. 11.24),
+Coulomb sliding, rolling on an incline, oblique impacts, conservation laws, the
+candidate list against brute force, and a restart that continues bit for bit.
+
+Dry scenes (no fluid) are stepped directly; most use a softer rock than limestone
+(E = 1e8 Pa, same restitution and friction), which changes only the contact time."""
+import math
+
+import numpy as np
+import pytest
+
+from sphdem.bodies.materials import Material, contact_time, damping_for, pair_properties
+from sphdem.bodies.shapes import Disk, Sphere
+from sphdem.build import build
+from sphdem.geometry import Plane, Tank
+from sphdem.scene import Scene
+from sphdem.stepper import Stepper
+
+G = 9.81
+SOFT = Material("soft_rock", 1.0e8, 0.35, 2700.0, 0.45, 0.35, 0.0)
+
+
+def _stepper(scene):
+    params, state, info = build(scene)
+    return Stepper(params, state), info
+
+
+def _rows(stepper):
+    b = stepper.state.bodies
+    return np.flatnonzero(b["rigid"] > 0)
+
+
+def _impact(dim, partner, material, speed=1.0, radius=0.05):
+    """A grain (or two, head on) at `speed` without gravity; returns the relative normal
+    speed after / before, the measured contact time and the setup."""
+    s = Scene(dim=dim, dp=radius / 4, gravity=(0.0, 0.0, 0.0))
+    shape = Disk(radius) if dim == 2 else Sphere(radius)
+    s.default_material = material
+    if partner == "wall":
+        s.add_wall(Plane((0, 0, 0), (0, 0, 1), (0.3, 0.3, -0.1), (0.7, 0.7, 0)), name="floor")
+        s.add_grain(shape, material=material, position=(0.5, 0.5, radius * 1.0001),
+                    velocity=(0, 0, -speed), name="a")
+    else:
+        s.add_grain(shape, material=material, position=(0.5, 0.5, 0.5 - radius * 1.0001),
+                    velocity=(0, 0, speed), name="a")
+        s.add_grain(shape, material=material, position=(0.5, 0.5, 0.5 + radius * 1.0001),
+                    velocity=(0, 0, -speed), name="b")
+    s.domain = ((0.0, 0.0, -0.1), (1.0, 1.0, 1.0))
+    s.velocity_scale = speed
+    st, info = _stepper(s)
+    dt = info["contact"]["dt_contact"] / 5.0
+    st.p.dt_fixed = dt
+    rows = _rows(st)
+    b = st.state.bodies
+    touching = 0
+    for _ in range(20000):
+        st.step()
+        if b["contact_normal_force"][rows[0]] > 0:   # pressed, not merely overlapping
+            touching += 1
+        elif touching:
+            break
+    v = b["vel"][rows, 2]
+    rel_after = v[0] - (v[1] if partner != "wall" else 0.0)
+    rel_before = -speed if partner == "wall" else 2.0 * speed
+    return abs(rel_after / rel_before), touching * dt, s, b, rows
+
+
+@pytest.mark.parametrize("dim,partner", [(3, "wall"), (3, "grain"), (2, "grain"), (2, "wall")])
+def test_normal_impact_restitution_and_contact_time(dim, partner):
+    e, t_c, s, b, rows = _impact(dim, partner, SOFT)
+    assert abs(e / SOFT.restitution - 1) < 0.01, e
+    mass = b["mass"][rows[0]]
+    radius = 0.05
+    mstar, rstar = (mass, radius) if partner == "wall" else (0.5 * mass, 0.5 * radius)
+    speed = 1.0 if partner == "wall" else 2.0
+    pair = pair_properties(SOFT, SOFT, dim)
+    expected = contact_time(pair, mstar, rstar, speed, dim)
+    assert abs(t_c / expected - 1) < 0.05, (t_c, expected)
+
+
+def test_elastic_contact_time_is_hertz():
+    """e = 1: the contact time is Hertz's 2.868 (m*^2 / (R* E*^2 v))^(1/5) (Johnson 1985
+    eq. 11.24), independently of our own integration of the contact."""
+    elastic = Material("elastic", 1.0e8, 0.3, 2500.0, 1.0, 0.3)
+    e, t_c, s, b, rows = _impact(3, "grain", elastic)
+    assert abs(e - 1.0) < 0.01
+    estar = 1.0e8 / (2 * (1 - 0.3 ** 2))
+    mstar, rstar = 0.5 * b["mass"][rows[0]], 0.025
+    hertz = 2.868 * (mstar ** 2 / (rstar * estar ** 2 * 2.0)) ** 0.2
+    assert abs(t_c / hertz - 1) < 0.05, (t_c, hertz)
+
+
+def test_damping_gives_restitution_exactly():
+    """The tabulated damping reproduces e for every law (materials.damping_for)."""
+    from sphdem.bodies.materials import _impact as dimensionless
+    for law in ("hertz", "linear"):
+        for e in (0.2, 0.45, 0.9):
+            assert abs(dimensionless(damping_for(e, law), law)[0] - e) < 1e-3
+
+
+def _floor_scene(dim, gravity, material=SOFT, **grain):
+    s = Scene(dim=dim, dp=0.0125, gravity=gravity)
+    s.add_wall(Plane((0, 0, 0), (0, 0, 1), (-0.3, -0.15, -0.1), (0.5, 0.15, 0)), name="floor",
+               material=material)
+    shape = Disk(0.05) if dim == 2 else Sphere(0.05)
+    s.add_grain(shape, material=material, position=(0.0, 0.0, 0.05 * (1 + 1e-6)), name="g",
+                **grain)
+    s.domain = ((-0.4, -0.2, -0.2), (0.6, 0.2, 0.5))
+    s.velocity_scale = 1.0
+    return s
+
+
+def test_locked_block_slides_to_coulomb_distance():
+    """A grain that cannot turn, launched at v on a floor, stops after v^2 / (2 mu g)."""
+    v0 = 1.0
+    s = _floor_scene(3, (0, 0, -G), velocity=(v0, 0, 0), rotation="locked")
+    st, info = _stepper(s)
+    rows = _rows(st)
+    b = st.state.bodies
+    while b["vel"][rows[0], 0] > 1e-4 and st.state.time < 1.0:
+        st.step()
+    distance = b["centre"][rows[0], 0]
+    expected = v0 ** 2 / (2 * SOFT.friction * G)
+    assert abs(distance / expected - 1) < 0.02, (distance, expected)
+    assert abs(b["omega"][rows[0]]).max() < 1e-12
+
+
+@pytest.mark.parametrize("theta_deg,rolls", [(20.0, True), (60.0, False)])
+def test_sphere_on_incline_rolls_or_slips(theta_deg, rolls):
+    """Below tan(theta) = 7/2 mu a sphere rolls without slipping at a = 5/7 g sin(theta);
+    above it slips at g (sin(theta) - mu cos(theta))."""
+    th = math.radians(theta_deg)
+    assert (math.tan(th) < 3.5 * SOFT.friction) == rolls
+    s = _floor_scene(3, (G * math.sin(th), 0, -G * math.cos(th)))
+    st, info = _stepper(s)
+    rows = _rows(st)
+    b = st.state.bodies
+    samples = []
+    while st.state.time < 0.2:
+        st.step()
+        if st.state.time > 0.05:
+            samples.append((st.state.time, b["vel"][rows[0], 0], b["omega"][rows[0], 1]))
+    t, v, w = np.array(samples).T
+    accel = np.polyfit(t, v, 1)[0]
+    expected = (5.0 / 7.0 * G * math.sin(th) if rolls
+                else G * (math.sin(th) - SOFT.friction * math.cos(th)))
+    assert abs(accel / expected - 1) < 0.02, (accel, expected)
+    slip = v - w * 0.05      # contact point speed: v + omega x (0, 0, -r) along x
+    if rolls:
+        assert np.abs(slip).max() < 0.01 * np.abs(v).max()
+    else:
+        assert slip[-1] > 0.3 * v[-1]
+
+
+@pytest.mark.parametrize("ratio", [0.2, 4.0])
+def test_oblique_impact(ratio):
+    """A sphere hits a wall obliquely (tangential / normal speed `ratio` in units of
+    7/2 mu (1 + e), above 1: sliding throughout). The angular momentum about the contact
+    point, I omega + m r v_t, is conserved in both regimes; sliding takes exactly
+    mu (1 + e) v_n off the tangential speed and spins the sphere up by 5/2 of that / r."""
+    vn, mu, e, r = 1.0, SOFT.friction, SOFT.restitution, 0.05
+    vt = ratio * 3.5 * mu * (1 + e) * vn
+    s = _floor_scene(3, (0, 0, 0), velocity=(vt, 0, -vn))
+    s.grains[0].position = (0.0, 0.0, r * 1.0001)
+    st, info = _stepper(s)
+    rows = _rows(st)
+    b = st.state.bodies
+    m, inertia = b["mass"][rows[0]], b["inertia"][rows[0]][1, 1]
+    touched = False
+    for _ in range(5000):
+        st.step()
+        on = b["contact_count"][rows[0]] > 0
+        touched |= on
+        if touched and not on:
+            break
+    v_after, w_after = b["vel"][rows[0]], b["omega"][rows[0], 1]
+    l_before, l_after = m * r * vt, inertia * w_after + m * r * v_after[0]
+    assert abs(l_after / l_before - 1) < 0.01
+    assert abs(v_after[2] / (e * vn) - 1) < 0.01
+    if ratio > 1:
+        assert abs((vt - v_after[0]) / (mu * (1 + e) * vn) - 1) < 0.02
+        assert abs(w_after * r / (2.5 * mu * (1 + e) * vn) - 1) < 0.02
+    else:
+        # sticking: the friction impulse stays below mu J_n and the slip reverses
+        assert vt - v_after[0] < mu * (1 + e) * vn
+        assert v_after[0] - w_after * r < 0
+
+
+def test_dry_gas_conserves_momentum_and_finds_every_pair():
+    """Disks colliding in a periodic box without walls: total momentum is conserved to
+    round-off, and the candidate list holds every pair within reach (brute force)."""
+    rng = np.random.default_rng(3)
+    s = Scene(dim=2, dp=0.005, gravity=(0, 0, 0))
+    s.set_periodic("x", 0.0, 1.0).set_periodic("z", 0.0, 1.0)
+    placed = []
+    while len(placed) < 60:
+        p = rng.uniform(0.05, 0.95, 2)
+        r = rng.uniform(0.025, 0.04)
+        if all(np.hypot(*(p - q)) > r + rq + 1e-3 for q, rq in placed):
+            placed.append((p, r))
+    for k, (p, r) in enumerate(placed):
+        s.add_grain(Disk(r), material=SOFT, position=(p[0], 0, p[1]),
+                    velocity=(*rng.normal(0, 1, 1), 0, *rng.normal(0, 1, 1)), name=f"g{k}")
+    s.velocity_scale = 3.0
+    st, info = _stepper(s)
+    rows = _rows(st)
+    b = st.state.bodies
+    p0 = (b["mass"][rows, None] * b["vel"][rows]).sum(axis=0)
+    collisions = 0
+    for _ in range(300):
+        st.step()
+        collisions = max(collisions, int(b["contact_count"][rows].sum()))
+    p1 = (b["mass"][rows, None] * b["vel"][rows]).sum(axis=0)
+    scale = (b["mass"][rows, None] * np.abs(b["vel"][rows])).sum()
+    assert collisions > 0
+    assert np.abs(p1 - p0).max() < 1e-12 * scale
+    contacts = st.bodies.contacts
+    x = b["centre"][rows][:, [0, 2]]
+    d = x[:, None, :] - x[None, :, :]
+    d -= np.round(d)                       # periodic unit box
+    dist = np.linalg.norm(d, axis=2)
+    radii = contacts.radius
+    i, j = np.nonzero(np.triu(dist < radii[:, None] + radii[None, :], 1))
+    listed = {(a, int(q)) for a in range(len(rows))
+              for q in b["pair_partner"][b["pair_start"][a]:b["pair_start"][a + 1]]}
+    assert set(zip(i.tolist(), j.tolist())) <= listed
+
+
+def test_restart_continues_bit_for_bit(tmp_path):
+    """Disks bouncing in a tank under gravity: a run restarted from its checkpoint ends
+    in exactly the state of an uninterrupted one, contact histories included."""
+    from sphdem.run import Simulation
+
+    def scene(t_end):
+        s = Scene(dim=2, dp=0.01, gravity=(0, 0, -G))
+        s.add_wall(Tank((0, 0, 0), (0.5, 0, 0.5)), name="tank", material=SOFT)
+        for k in range(4):
+            s.add_grain(Disk(0.05), material=SOFT, position=(0.08 + 0.11 * k, 0, 0.06 + 0.04 * k),
+                        velocity=(0.3 * (-1) ** k, 0, 0), name=f"g{k}")
+        s.t_end, s.output_interval = t_end, 0.05
+        return s
+
+    full = Simulation(scene(0.2), out=str(tmp_path / "full"), progress=False, write_vtk=False)
+    full.run()
+    half = Simulation(scene(0.1), out=str(tmp_path / "half"), progress=False, write_vtk=False)
+    half.run()
+    rest = Simulation(scene(0.2), out=str(tmp_path / "rest"), progress=False, write_vtk=False)
+    rest.run(restart=str(tmp_path / "half"))
+    a, b = full.stepper.state.bodies, rest.stepper.state.bodies
+    assert a.keys() == b.keys()
+    for k in a:
+        assert np.array_equal(a[k], b[k]), k
+    assert a["contact_count"].sum() > 0
