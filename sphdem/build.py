@@ -8,6 +8,7 @@ import numpy as np
 
 from .bodies import rigid
 from .bodies.contact import BIG, contact_setup
+from .bodies.levelset import levelset_of
 from .bodies.materials import material as make_material
 from .bodies.shapes import _Round, check_resolvable, grain_particles
 from .fluid.eos import density_from_pressure, tait_b
@@ -26,6 +27,8 @@ SHIFT_A = {"lind": 0.5, "skillen": 2.0}
 SPLASH_HEADROOM = 4.0
 # Verlet is trusted where the viscous step limit is at least this many acoustic ones
 VERLET_VISCOUS_MARGIN = 10.0
+# surface nodes of a level-set grain (contacts): this many across its smallest width
+NODES_ACROSS = {2: 40, 3: 16}
 LOCKED_INERTIA = 1e30   # the rotational inertia factor of a grain with rotation='locked'
 
 
@@ -167,7 +170,7 @@ def build(scene):
     # each wall particle's surface point is halfway to its ghost node (normal = 2 x that)
     info = choose_sound_speed(scene, fpos if len(fpos) else wpos, gravity, body, periodic,
                               wall_surface=wpos + 0.5 * wnorm,
-                              grain_speed=_grain_speeds(scene, grains),
+                              grain_speed=_grain_speeds(scene, grains), dry=not len(fpos),
                               initial_speed=float(np.linalg.norm(fvel, axis=1).max(initial=0.0)))
     c0 = info["c0"]
     b = tait_b(c0, fluid.rho0, fluid.gamma)
@@ -483,22 +486,34 @@ def _contact_setup(scene, grains, n_walls, dlo, dhi, gravity, info, table):
     for k, g in enumerate(grains["list"]):
         grain, shape = g["grain"], g["shape"]
         row = n_walls + k
+        geometry = {"kind": "sphere", "levelset": None}
         if isinstance(shape, _Round):
-            radius = shape.radius
+            radius = bound = shape.radius
         else:
-            radius = -BIG       # no contact geometry: never touches
-            without.append(g["name"])
+            try:
+                ls = levelset_of(shape, node_spacing=shape.min_width() / NODES_ACROSS[dim])
+            except SceneError:
+                ls = None
+            if ls is None:
+                radius = bound = -BIG       # no contact geometry: never touches
+                geometry["kind"] = "none"
+                without.append(g["name"])
+            else:
+                # Hertz on the deepest node with the volume-equivalent radius
+                radius, bound = ls.equivalent_radius, ls.bounding_radius
+                geometry = {"kind": "levelset", "levelset": ls}
         inertia = table["inertia"][row]
-        items.append({"name": g["name"], "radius": radius, "mass": g["mass"],
+        items.append(geometry | {"name": g["name"], "radius": radius, "bound": bound,
+                                 "mass": g["mass"],
                       "inertia_scalar": float(inertia[1, 1] if dim == 2
                                               else np.trace(inertia) / 3.0),
                       "free": grain.motion == "free",
                       "material": make_material(grain.material or scene.default_material)})
     if without:
         info["warnings"].append(
-            f"grains {without[:5]}{' ...' if len(without) > 5 else ''} are not disks or "
-            f"spheres: they have no contact geometry yet and pass through other grains and "
-            f"walls (only the fluid keeps them apart)")
+            f"grains {without[:5]}{' ...' if len(without) > 5 else ''} have no contact "
+            f"geometry (no level set could be made of their shape): they pass through "
+            f"other grains and walls (only the fluid keeps them apart)")
     if skipped:
         info["warnings"].append(f"walls {skipped} (meshes) have no contact geometry yet: "
                                 f"grains pass through them where the fluid does not stop them")
@@ -512,7 +527,7 @@ def _contact_setup(scene, grains, n_walls, dlo, dhi, gravity, info, table):
     fall = math.sqrt(2.0 * g_abs * float(np.abs(dhi - dlo).max())) if g_abs > 0 else 0.0
     impact = scene.contact_impact_speed or max(max(speeds), fall,
                                                float(info.get("velocity_scale", 0.0)), 1e-3)
-    radii = np.array([it["radius"] for it in touching])
+    radii = np.array([it["bound"] for it in touching])
     setup = contact_setup(items, walls, dim, n_walls, scene.rolling_resistance,
                           scene.contact_steps, impact, scene.contact_stiffness_scale,
                           bound_min=float(radii.min()))
@@ -569,7 +584,7 @@ def _check_walls_in_domain(scene, wpos, wid, dlo, dhi, periodic):
 
 
 def choose_sound_speed(scene, fpos, gravity, body, periodic, wall_surface=None,
-                       grain_speed=0.0, initial_speed=0.0):
+                       grain_speed=0.0, initial_speed=0.0, dry=False):
     """c0 = max(10 U, sqrt(nu U/(L delta)), sqrt(F L/delta)), delta = 0.01 (Morris et al.
     1997), with U the velocity scale and L the length scale; a given c0 must be >= 10 U.
 
@@ -617,6 +632,8 @@ def choose_sound_speed(scene, fpos, gravity, body, periodic, wall_surface=None,
         candidates["initial"] = max(candidates["initial"], float(initial_speed))
         source = max(candidates, key=candidates.get)
         u = candidates[source]
+        if u <= 0 and dry:
+            u, source = 1.0, "none needed (a dry scene: c0 is unused)"
         if u <= 0:
             raise SceneError("the scene has no velocity scale (no gravity, body force, wall "
                              "motion or initial velocity): set scene.velocity_scale or "

@@ -252,3 +252,83 @@ def test_restart_continues_bit_for_bit(tmp_path):
     for k in a:
         assert np.array_equal(a[k], b[k]), k
     assert a["contact_count"].sum() > 0
+
+
+def _static_contact(scene):
+    """Build a dry scene and return a function placing the grains (centres, quaternions)
+    and giving each grain's contact normal force at that configuration."""
+    st, info = _stepper(scene)
+    c = st.bodies.contacts
+    b = st.state.bodies
+    rows = _rows(st)
+
+    def force(centres, quats):
+        b["centre"][rows] = centres
+        b["quat"][rows] = quats
+        b["pair_ref"][:] = np.inf          # rebuild the candidate list
+        b["pair_xi"][:] = 0.0
+        b["wall_xi"][:] = 0.0
+        c.evaluate(0.0, np.zeros((c.wall_kind.size, 3)))
+        return b["contact_normal_force"][rows].copy()
+    return force, c
+
+
+def test_levelset_sphere_matches_analytic_hertz():
+    """A meshed sphere (icosphere, 2562 vertices) against a plane and against an analytic
+    sphere, in 10 random orientations, at overlaps of 1 % and 3 % of R: the level-set
+    contact (deepest node refined by a quadratic fit of the depth over the nodes near it)
+    gives Hertz's force k delta^(3/2) within 2 %; the deepest node alone is up to 13 % low."""
+    import trimesh
+    from scipy.spatial.transform import Rotation
+    from sphdem.bodies.shapes import MeshGrain
+    r = 0.05
+    s = Scene(dim=3, dp=r / 4, gravity=(0, 0, 0))
+    s.add_wall(Plane((0, 0, 0), (0, 0, 1), (-0.1, -0.1, -0.1), (0.1, 0.1, 0)), name="floor",
+               material=SOFT)
+    s.add_grain(MeshGrain(trimesh.creation.icosphere(subdivisions=4, radius=r)),
+                material=SOFT, position=(0, 0, 0.2), name="mesh")
+    s.add_grain(Sphere(r), material=SOFT, position=(0.3, 0, 0.2), name="ball")
+    s.domain = ((-0.3, -0.3, -0.2), (0.7, 0.3, 0.5))
+    force, c = _static_contact(s)
+    estar = pair_properties(SOFT, SOFT, 3)["estar"]
+    for delta in (0.01 * r, 0.03 * r):
+        for trial in range(10):
+            q = Rotation.random(random_state=trial).as_quat()
+            quats = np.array([[q[3], q[0], q[1], q[2]], [1, 0, 0, 0]])
+            on_plane = force(np.array([[0, 0, r - delta], [0.3, 0, 0.3]]), quats)[0]
+            hertz_plane = 4 / 3 * estar * math.sqrt(r) * delta ** 1.5
+            assert abs(on_plane / hertz_plane - 1) < 0.02, (delta, trial, on_plane / hertz_plane)
+            centres = np.array([[0.2, 0, 0.3], [0.2 + 2 * r - delta, 0, 0.3]])
+            pair = force(centres, quats)
+            hertz_pair = 4 / 3 * estar * math.sqrt(r / 2) * delta ** 1.5
+            assert abs(pair[0] / hertz_pair - 1) < 0.02, (delta, trial, pair[0] / hertz_pair)
+            assert pair[1] == pair[0]
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_levelset_block_rests_flat(dim):
+    """A meshed cube (3D) or a square polygon (2D) dropped flat on a plane comes to rest:
+    the contact carries its weight within 2 %, and it neither tilts nor drifts (the
+    contact acts at the depth-weighted centre of its face)."""
+    import trimesh
+    from sphdem.bodies.shapes import MeshGrain, Polygon
+    side = 0.1
+    s = Scene(dim=dim, dp=side / 8, gravity=(0, 0, -G))
+    s.add_wall(Plane((0, 0, 0), (0, 0, 1), (-0.2, -0.2, -0.1), (0.2, 0.2, 0)), name="floor",
+               material=SOFT)
+    shape = (MeshGrain(trimesh.creation.box((side, side, side))) if dim == 3 else
+             Polygon([(-side / 2, -side / 2), (side / 2, -side / 2), (side / 2, side / 2),
+                      (-side / 2, side / 2)]))
+    s.add_grain(shape, material=SOFT, position=(0, 0, side / 2 + 1e-3), name="block")
+    s.domain = ((-0.3, -0.3, -0.2), (0.3, 0.3, 0.4))
+    s.velocity_scale = 1.0
+    st, info = _stepper(s)
+    rows = _rows(st)
+    b = st.state.bodies
+    while st.state.time < 0.3:
+        st.step()
+    weight = b["mass"][rows[0]] * G
+    assert abs(b["contact_normal_force"][rows[0]] / weight - 1) < 0.02
+    assert np.abs(b["vel"][rows[0]]).max() < 1e-3
+    assert abs(b["quat"][rows[0]][0] - 1.0) < 1e-6           # no tilt
+    assert abs(b["centre"][rows[0]][0]) < 1e-6

@@ -47,9 +47,11 @@ from numba import njit, prange
 
 from ..neighbours import wrap_coordinate
 from . import rigid
+from .levelset import sample
 from .materials import contact_time, pair_properties
 
 PLANE, BOX, SPHERE, CYLINDER = 0, 1, 2, 3          # wall primitives (kernel codes)
+NO_CONTACT, SPHERE_GRAIN, LEVELSET_GRAIN = -1, 0, 1   # grain contact geometry (kernel codes)
 WALL_KINDS = {"plane": PLANE, "box": BOX, "sphere": SPHERE, "cylinder": CYLINDER}
 ROLLING = ("none", "constant_torque")
 BIG = 1e30
@@ -208,14 +210,261 @@ def wall_distance(kind, par, p, tol, grad):
     return da
 
 
+@njit(cache=True)
+def _accumulate(depth, x, normal, acc):
+    """One penetrating node into acc = (sum w, sum w n (3), sum w x (3), max depth)."""
+    acc[0] += depth
+    for d in range(3):
+        acc[1 + d] += depth * normal[d]
+        acc[4 + d] += depth * x[d]
+    acc[7] = max(acc[7], depth)
+
+
+@njit(cache=True)
+def _resolve(acc, mask3, n, arm):
+    """Overlap (the deepest node's), unit normal and lever arm from the node sums."""
+    if acc[0] <= 0.0:
+        return 0.0
+    norm = 0.0
+    for d in range(3):
+        n[d] = acc[1 + d] * mask3[d]
+        norm += n[d] * n[d]
+    norm = math.sqrt(norm)
+    if norm == 0.0:
+        return 0.0
+    for d in range(3):
+        n[d] /= norm
+        arm[d] = acc[4 + d] / acc[0] * mask3[d]
+    return acc[7]
+
+
+@njit(cache=True)
+def _rotate(R, v, out, transpose):
+    for r in range(3):
+        out[r] = 0.0
+        for c in range(3):
+            out[r] += (R[c, r] if transpose else R[r, c]) * v[c]
+
+
+@njit(cache=True)
+def _sample_grid(geo, grid, p, grad):
+    """phi and grad of level-set grid `grid` at the body-frame point p."""
+    phi, goff, gshape, gorigin, gspacing = geo[4], geo[5], geo[6], geo[7], geo[8]
+    nx, ny, nz = gshape[grid, 0], gshape[grid, 1], gshape[grid, 2]
+    view = phi[goff[grid]:goff[grid + 1]].reshape((nx, ny, nz))
+    dim = 2 if ny == 1 else 3
+    return sample(view, gorigin[grid], gspacing[grid], gshape[grid], dim, p, grad)
+
+
+@njit(cache=True)
+def _partner_phi(mode, x, pc, row, grid, radius, wkind, wpar, tol, geo, mask3, grad, tmp):
+    """Signed distance from x (relative to grain a's centre) to a partner, and its unit
+    outward normal `grad`: mode 0 a sphere of `radius` centred at pc; 1 the level set
+    `grid` of body `row` centred at pc; 2 a wall, x + pc being the point in the wall's
+    frame (pc = a's centre minus the wall's displacement)."""
+    if mode == 2:
+        for d in range(3):
+            tmp[d] = (x[d] + pc[d]) * mask3[d]
+        return wall_distance(wkind, wpar, tmp, tol, grad)
+    for d in range(3):
+        tmp[d] = x[d] - pc[d]
+    if mode == 0:
+        r = math.sqrt(_dot(tmp, tmp))
+        for d in range(3):
+            grad[d] = tmp[d] / r if r > 0 else 0.0
+        return r - radius
+    rot = geo[9]
+    _rotate(rot[row], tmp, tmp[3:6], True)
+    phi = _sample_grid(geo, grid, tmp[3:6], tmp[6:9])
+    _rotate(rot[row], tmp[6:9], grad, False)
+    gn = math.sqrt(_dot(grad, grad))
+    for d in range(3):
+        grad[d] = grad[d] / gn if gn > 0 else 0.0
+    return phi
+
+
+@njit(cache=True)
+def _solve(m, n):
+    """Solve the n x n system m[:, :n] x = m[:, n] in place (Gauss, partial pivoting);
+    False when singular."""
+    for c in range(n):
+        piv = c
+        for r in range(c + 1, n):
+            if abs(m[r, c]) > abs(m[piv, c]):
+                piv = r
+        if abs(m[piv, c]) < 1e-300:
+            return False
+        for k in range(n + 1):
+            m[c, k], m[piv, k] = m[piv, k], m[c, k]
+        for r in range(n):
+            if r != c:
+                f = m[r, c] / m[c, c]
+                for k in range(c, n + 1):
+                    m[r, k] -= f * m[c, k]
+    for r in range(n):
+        m[r, n] /= m[r, r]
+    return True
+
+
+@njit(cache=True)
+def _peak_depth(src_row, src_grid, shift, sign, mode, pc, row, grid, radius, wkind, wpar,
+                tol, deep, n, reach, band, geo, mask3, work):
+    """The overlap of a level-set grain into its partner, from a quadratic fit of the
+    depth -phi_partner over the grain's surface nodes within `reach` of its deepest node
+    deep[:3] (in the tangent plane normal to n): the deepest node alone misses the true
+    overlap by up to s^2 / (8 R*) for a node spacing s (13 % of the force of a meshed
+    sphere at delta = R / 100); the fitted peak recovers it where the surfaces are curved.
+    Only nodes at most `band` shallower than the deepest enter the fit (not the far side
+    of a corner); a flat contact (no maximum) keeps the deepest node's depth. The result
+    may be negative: no contact."""
+    node_start, nodes, rot = geo[1], geo[2], geo[9]
+    x, gb, tmp, m = work[7], work[8], work[10:12].ravel(), work[14:21]
+    e1, e2 = work[9], work[21]
+    law3d = mask3[1] > 0
+    # a tangent basis
+    if law3d:
+        a = 0 if abs(n[0]) < 0.9 else 1
+        for d in range(3):
+            e1[d] = (1.0 if d == a else 0.0) - n[a] * n[d]
+        norm = math.sqrt(_dot(e1, e1))
+        for d in range(3):
+            e1[d] /= norm
+        _cross(n, e1, e2)
+    else:
+        e1[0], e1[1], e1[2] = n[2], 0.0, -n[0]
+    nu = 6 if law3d else 3
+    m[:, :] = 0.0
+    count = 0
+    basis = np.empty(6)
+    for k in range(node_start[src_grid], node_start[src_grid + 1]):
+        _rotate(rot[src_row], nodes[k], x, False)
+        for d in range(3):
+            x[d] = (x[d] - (shift[d] if sign < 0 else 0.0)) * mask3[d]
+        r2 = 0.0
+        for d in range(3):
+            r2 += (x[d] - deep[d]) ** 2
+        if r2 > reach * reach:
+            continue
+        p = x
+        if sign > 0 and mode != 2:
+            for d in range(3):
+                tmp[9 + d] = x[d]
+            p = tmp[9:12]
+        phi = _partner_phi(mode, p, pc, row, grid, radius, wkind, wpar, tol, geo, mask3, gb,
+                           tmp)
+        if phi >= BIG or -phi < deep[3] - band:
+            continue
+        u = v = 0.0
+        for d in range(3):
+            u += (x[d] - deep[d]) * e1[d]
+            v += (x[d] - deep[d]) * e2[d] if law3d else 0.0
+        if law3d:
+            basis[0], basis[1], basis[2] = 1.0, u, v
+            basis[3], basis[4], basis[5] = u * u, u * v, v * v
+        else:
+            basis[0], basis[1], basis[2] = 1.0, u, u * u
+        for r in range(nu):
+            for c in range(nu):
+                m[r, c] += basis[r] * basis[c]
+            m[r, nu] -= basis[r] * phi
+        count += 1
+    if count < nu + 2 or not _solve(m, nu):
+        return deep[3]
+    c = m[:nu, nu]
+    if law3d:
+        det = 4.0 * c[3] * c[5] - c[4] * c[4]
+        if not (c[3] < 0.0 and det > 0.0):
+            return deep[3]
+        us = (-2.0 * c[5] * c[1] + c[4] * c[2]) / det
+        vs = (c[4] * c[1] - 2.0 * c[3] * c[2]) / det
+        if us * us + vs * vs > reach * reach:
+            return deep[3]
+        peak = c[0] + c[1] * us + c[2] * vs + c[3] * us * us + c[4] * us * vs + c[5] * vs * vs
+    else:
+        if not c[2] < 0.0:
+            return deep[3]
+        us = -c[1] / (2.0 * c[2])
+        if abs(us) > reach:
+            return deep[3]
+        peak = c[0] - c[1] * c[1] / (4.0 * c[2])
+    return max(peak, deep[3])
+
+
+@njit(cache=True)
+def _track_deepest(depth, x, normal, deep, deep_n):
+    if depth > deep[3]:
+        deep[3] = depth
+        for d in range(3):
+            deep[d] = x[d]
+            deep_n[d] = normal[d]
+
+
+@njit(cache=True)
+def _finish_levelset(acc, best, fallback, mask3, n, arm):
+    """The contact of the node sums and the fitted peak `best`: where nodes penetrate,
+    their normal and point with the larger of the two overlaps; where only the fit
+    reaches (a curved surface between nodes), the deepest node's normal and point."""
+    delta = _resolve(acc, mask3, n, arm)
+    if delta > 0.0:
+        return max(delta, best)
+    if best <= 0.0:
+        return 0.0
+    for d in range(3):
+        arm[d] = fallback[d] * mask3[d]
+        n[d] = fallback[4 + d]
+    return best
+
+
+@njit(cache=True)
+def levelset_wall(g, b, centre, wall_kind, wall_par, wall_shift, w, bound, radius, geo,
+                  mask3, n, arm, work):
+    """Overlap of level-set grain g (body row b) with wall w: its surface nodes against
+    the wall's signed distance (Kawamoto et al. 2016), the deepest refined by a fit
+    (_peak_depth); fills the normal (grain to wall) and lever arm."""
+    node_start, nodes, grid, rot = geo[1], geo[2], geo[3][g], geo[9]
+    acc, x, p, grad, nrm, deep = work[0], work[1], work[2], work[3], work[4], work[5]
+    deep_n = work[22]
+    acc[:] = 0.0
+    deep[3] = -BIG
+    for k in range(node_start[grid], node_start[grid + 1]):
+        _rotate(rot[b], nodes[k], x, False)
+        for d in range(3):
+            p[d] = (centre[b, d] + x[d] - wall_shift[w, d]) * mask3[d]
+        dist = wall_distance(wall_kind[w], wall_par[w], p, bound, grad)
+        if dist >= BIG or dist < -bound:
+            continue
+        for d in range(3):
+            nrm[d] = -grad[d] * mask3[d]
+        _track_deepest(-dist, x, nrm, deep, deep_n)
+        if dist < 0.0:
+            _accumulate(-dist, x, nrm, acc)
+    reach = geo[10][grid]
+    band = reach * reach / radius
+    best = -BIG
+    if deep[3] > -band:
+        pc, zero = work[6], work[13]
+        for d in range(3):
+            pc[d] = centre[b, d] - wall_shift[w, d]
+            zero[d] = 0.0
+        best = _peak_depth(b, grid, zero, 1.0, 2, pc, 0, 0, 0.0, wall_kind[w], wall_par[w],
+                           bound, deep, deep_n, reach, band, geo, mask3, work)
+    fallback = work[23]
+    for d in range(3):
+        fallback[d] = deep[d]
+        fallback[4 + d] = deep_n[d]
+    return _finish_levelset(acc, best, fallback, mask3, n, arm)
+
+
 @njit(cache=True, parallel=True)
-def wall_contacts(first_row, centre, vel, omega, vel_d, omega_d, radius, inv_mass, inv_inertia_s, mat, wall_kind,
-                  wall_par, wall_mat, wall_shift, wall_vel, wall_xi, wall_on, table, nmat,
-                  law3d, rolling, h, mask3, force, torque, count, normal_force):
+def wall_contacts(first_row, centre, vel, omega, vel_d, omega_d, radius, bound, inv_mass,
+                  inv_inertia_s, mat, wall_kind, wall_par, wall_mat, wall_shift, wall_vel,
+                  wall_xi, wall_on, table, nmat, law3d, rolling, h, mask3, geo, force,
+                  torque, count, normal_force):
     """Every grain against every wall: force and torque into rows first_row + g of
     `force`, `torque` (overwritten), touching walls into count, |F_n| into normal_force."""
     ng = radius.size
     nw = wall_kind.size
+    kind = geo[0]
     for g in prange(ng):
         b = first_row + g
         p = np.empty(3)
@@ -228,24 +477,33 @@ def wall_contacts(first_row, centre, vel, omega, vel_d, omega_d, radius, inv_mas
         f = np.empty(3)
         m = np.empty(3)
         tq = np.empty(3)
+        work = np.empty((24, 9))
         for d in range(3):
             force[b, d] = 0.0
             torque[b, d] = 0.0
         count[b] = 0
         normal_force[b] = 0.0
         for w in range(nw):
-            for d in range(3):
-                p[d] = (centre[b, d] - wall_shift[w, d]) * mask3[d]
-            dist = wall_distance(wall_kind[w], wall_par[w], p, radius[g], grad)
-            delta = radius[g] - dist
-            if dist >= BIG or delta <= 0.0 or dist < -radius[g]:
+            if kind[g] == SPHERE_GRAIN:
+                for d in range(3):
+                    p[d] = (centre[b, d] - wall_shift[w, d]) * mask3[d]
+                dist = wall_distance(wall_kind[w], wall_par[w], p, radius[g], grad)
+                delta = radius[g] - dist
+                if dist >= BIG or dist < -radius[g]:
+                    delta = 0.0
+                for d in range(3):
+                    n[d] = -grad[d] * mask3[d]
+                    arm[d] = n[d] * (radius[g] - 0.5 * delta)
+            elif kind[g] == LEVELSET_GRAIN:
+                delta = levelset_wall(g, b, centre, wall_kind, wall_par, wall_shift, w,
+                                      bound[g], radius[g], geo, mask3, n, arm, work)
+            else:
+                delta = 0.0
+            if delta <= 0.0:
                 wall_on[g, w] = 0
                 for d in range(3):
                     wall_xi[g, w, d] = 0.0
                 continue
-            for d in range(3):
-                n[d] = -grad[d] * mask3[d]
-                arm[d] = n[d] * (radius[g] - 0.5 * delta)
             _cross(omega[b], arm, wxr)
             for d in range(3):
                 vrel[d] = (vel[b, d] + wxr[d] - wall_vel[w, d]) * mask3[d]
@@ -367,15 +625,103 @@ def carry_history(old_start, old_partner, old_xi, old_on, start, partner, xi, on
                     break
 
 
+@njit(cache=True)
+def _nodes_into(src, src_row, dst, dst_row, shift, sign, centre, radius, geo, mask3, acc,
+                work):
+    """Surface nodes of level-set grain src, placed relative to grain a's centre by
+    `shift` (0 for a itself, -D for b), against grain dst (a sphere or a level set):
+    the penetrating ones into acc with the normal from a to b (`sign` +1 when src is a)."""
+    kind, node_start, nodes, grid_of, rot = geo[0], geo[1], geo[2], geo[3], geo[9]
+    x, p, grad, nrm, deep, deep_n = work[1], work[2], work[3], work[4], work[5], work[22]
+    deep[3] = -BIG
+    grid = grid_of[src]
+    for k in range(node_start[grid], node_start[grid + 1]):
+        _rotate(rot[src_row], nodes[k], x, False)      # relative to src's centre
+        for d in range(3):
+            if sign > 0:            # src = a: x stays, p relative to b = x - D
+                p[d] = (x[d] + shift[d]) * mask3[d]
+                x[d] *= mask3[d]
+            else:                   # src = b: relative to a = x + D, and dst = a
+                x[d] = (x[d] - shift[d]) * mask3[d]
+                p[d] = x[d]
+        if kind[dst] == SPHERE_GRAIN:
+            r2 = 0.0
+            for d in range(3):
+                r2 += p[d] * p[d]
+            r = math.sqrt(r2)
+            phi = r - radius[dst]
+            for d in range(3):
+                grad[d] = p[d] / r if r > 0 else 0.0
+        else:
+            _rotate(rot[dst_row], p, nrm, True)
+            phi = _sample_grid(geo, grid_of[dst], nrm, grad)
+            _rotate(rot[dst_row], grad, nrm, False)
+            gn = math.sqrt(_dot(nrm, nrm))
+            for d in range(3):
+                grad[d] = nrm[d] / gn if gn > 0 else 0.0
+        if phi >= BIG:
+            continue
+        for d in range(3):
+            nrm[d] = -sign * grad[d] * mask3[d]
+        _track_deepest(-phi, x, nrm, deep, deep_n)
+        if phi < 0.0:
+            _accumulate(-phi, x, nrm, acc)
+
+
+@njit(cache=True)
+def levelset_pair(i, j, bi, bj, dvec, centre, radius, geo, mask3, n, ai, work):
+    """Overlap of grains i and j when either is a level set: the nodes of each level set
+    against the other (Kawamoto et al. 2016), merged into one contact (deepest overlap,
+    depth-weighted normal and point). dvec = X_j - X_i (minimum image)."""
+    kind, grid_of = geo[0], geo[3]
+    acc, deep = work[0], work[5]
+    acc[:] = 0.0
+    shift, zero = work[12], work[13]
+    for d in range(3):
+        zero[d] = 0.0
+        shift[d] = -dvec[d]
+    best = -BIG
+    fallback, deep_n = work[23], work[22]
+    for side in range(2):
+        # (int64 each: a prange index is unsigned and would unify to float)
+        src = np.int64(i) if side == 0 else np.int64(j)
+        dst = np.int64(j) if side == 0 else np.int64(i)
+        src_row = np.int64(bi) if side == 0 else np.int64(bj)
+        dst_row = np.int64(bj) if side == 0 else np.int64(bi)
+        if kind[src] != LEVELSET_GRAIN:
+            continue
+        sign = 1.0 if side == 0 else -1.0
+        _nodes_into(src, src_row, dst, dst_row, shift, sign, centre, radius, geo, mask3, acc,
+                    work)
+        reach = geo[10][grid_of[src]]
+        band = reach * reach / radius[src]
+        if deep[3] <= -band:
+            continue
+        # the deepest node refined by a fit; the partner's centre relative to X_i
+        pc = dvec if side == 0 else zero
+        mode = 0 if kind[dst] == SPHERE_GRAIN else 1
+        peak = _peak_depth(src_row, grid_of[src], shift, sign, mode, pc, dst_row,
+                           grid_of[dst], radius[dst], 0, geo[8][:1], 0.0, deep, deep_n,
+                           reach, band, geo, mask3, work)
+        if peak > best:
+            best = peak
+            for d in range(3):
+                fallback[d] = deep[d]
+                fallback[4 + d] = deep_n[d]
+    return _finish_levelset(acc, best, fallback, mask3, n, ai)
+
+
 @njit(cache=True, parallel=True)
 def pair_contacts(first_row, start, partner, xi, on, centre, vel, omega, vel_d, omega_d,
-                  radius, inv_mass,
-                  inv_inertia_s, mat, table, nmat, law3d, rolling, h, periodic, plo, phi, mask3,
-                  pair_force, pair_ti, pair_tj, pair_fn):
-    """Sphere/disk pairs: force on i, torques on i and j, |F_n| per candidate pair."""
+                  radius, inv_mass, inv_inertia_s, mat, table, nmat, law3d, rolling, h,
+                  periodic, plo, phi, mask3, geo, pair_force, pair_ti, pair_tj, pair_fn):
+    """Candidate pairs: force on i, torques on i and j, |F_n| per pair. Disks and spheres
+    analytically, level-set grains by their nodes."""
     ng = start.size - 1
+    kind = geo[0]
     for i in prange(ng):
         n = np.empty(3)
+        dvec = np.empty(3)
         ai = np.empty(3)
         aj = np.empty(3)
         vi = np.empty(3)
@@ -385,16 +731,27 @@ def pair_contacts(first_row, start, partner, xi, on, centre, vel, omega, vel_d, 
         wrel = np.empty(3)
         f = np.empty(3)
         m = np.empty(3)
+        work = np.empty((24, 9))
         bi = first_row + i
         for k in range(start[i], start[i + 1]):
             j = partner[k]
             bj = first_row + j
             r2 = 0.0
             for d in range(3):
-                n[d] = _min_image(centre[bj, d] - centre[bi, d], d, periodic, plo, phi) * mask3[d]
-                r2 += n[d] * n[d]
+                dvec[d] = _min_image(centre[bj, d] - centre[bi, d], d, periodic, plo, phi) * mask3[d]
+                r2 += dvec[d] * dvec[d]
             dist = math.sqrt(r2)
-            delta = radius[i] + radius[j] - dist
+            if kind[i] < 0 or kind[j] < 0:
+                delta = 0.0
+            elif kind[i] == SPHERE_GRAIN and kind[j] == SPHERE_GRAIN:
+                delta = radius[i] + radius[j] - dist
+                if dist > 0.0:
+                    for d in range(3):
+                        n[d] = dvec[d] / dist
+                        ai[d] = n[d] * (radius[i] - 0.5 * delta)
+            else:
+                delta = levelset_pair(i, j, bi, bj, dvec, centre, radius, geo, mask3, n, ai,
+                                      work)
             if delta <= 0.0 or dist == 0.0:
                 on[k] = 0
                 pair_fn[k] = 0.0
@@ -405,9 +762,7 @@ def pair_contacts(first_row, start, partner, xi, on, centre, vel, omega, vel_d, 
                     pair_tj[k, d] = 0.0
                 continue
             for d in range(3):
-                n[d] /= dist
-                ai[d] = n[d] * (radius[i] - 0.5 * delta)
-                aj[d] = -n[d] * (radius[j] - 0.5 * delta)
+                aj[d] = ai[d] - dvec[d]
             _cross(omega[bi], ai, vi)
             _cross(omega[bj], aj, vj)
             for d in range(3):
@@ -422,8 +777,8 @@ def pair_contacts(first_row, start, partner, xi, on, centre, vel, omega, vel_d, 
             rstar = radius[i] * radius[j] / (radius[i] + radius[j])
             istar = 1.0 / (inv_inertia_s[i] + inv_inertia_s[j])
             prop = table[mat[i] * nmat + mat[j]]
-            pair_fn[k] = contact_law(delta, n, vrel, vdr, wrel, xi[k], mstar, rstar, istar, prop,
-                                     law3d, rolling, h, f, m)
+            pair_fn[k] = contact_law(delta, n, vrel, vdr, wrel, xi[k], mstar, rstar, istar,
+                                     prop, law3d, rolling, h, f, m)
             on[k] = 1
             _cross(ai, f, vi)
             _cross(aj, f, vj)
@@ -526,8 +881,8 @@ def drift(first_row, ng, moving, free, h, centre, quat, vel, angmom, omega, inv_
 @njit(cache=True)
 def min_gap(first_row, centre, radius, start, partner, wall_kind, wall_par, wall_shift,
             periodic, plo, phi, mask3):
-    """Smallest surface gap between candidate pairs and between grains and walls (negative
-    where they overlap)."""
+    """Smallest gap between the bounding spheres (`radius`) of candidate pairs, and
+    between them and walls (negative where they overlap)."""
     gap = BIG
     p = np.empty(3)
     grad = np.empty(3)
@@ -553,10 +908,10 @@ def min_gap(first_row, centre, radius, start, partner, wall_kind, wall_par, wall
 @njit(cache=True)
 def subcycle(nsub, h, first, free, moving, centre, quat, vel, angmom, omega, inv_inertia,
              mass, held_force, held_torque, cforce, ctorque, count, normal_force, vel_p,
-             omega_p, wall_shift, wall_motion, wall_vel, radius, inv_mass, inv_inertia_s,
-             mat, wall_kind, wall_par, wall_mat, wall_xi, wall_on, table, nmat, law3d,
-             rolling, start, partner, xi, on, pair_force, pair_ti, pair_tj, pair_fn, ref,
-             half_skin2, periodic, lo, hi, mask3):
+             omega_p, wall_shift, wall_motion, wall_vel, radius, bound, inv_mass,
+             inv_inertia_s, mat, wall_kind, wall_par, wall_mat, wall_xi, wall_on, table, nmat,
+             law3d, rolling, start, partner, xi, on, pair_force, pair_ti, pair_tj, pair_fn,
+             ref, half_skin2, periodic, lo, hi, mask3, geo, has_levelset):
     """Up to nsub velocity-Verlet sub-steps of h with the contacts recomputed in each
     (module docstring); stops early, returning the sub-steps done, when a grain has moved
     half the skin since the candidate list was built (the caller rebuilds it)."""
@@ -572,14 +927,17 @@ def subcycle(nsub, h, first, free, moving, centre, quat, vel, angmom, omega, inv
         predict_velocity(first, ng, free, 0.5 * h, vel, angmom, quat, inv_inertia, mass,
                          held_force, held_torque, cforce, ctorque, mask3, vel_p, omega_p,
                          omega)
-        wall_contacts(first, centre, vel_p, omega_p, vel, omega, radius, inv_mass,
+        if has_levelset:
+            rigid.rotations(quat, geo[9])
+        wall_contacts(first, centre, vel_p, omega_p, vel, omega, radius, bound, inv_mass,
                       inv_inertia_s, mat, wall_kind, wall_par, wall_mat, wall_shift, wall_vel,
-                      wall_xi, wall_on, table, nmat, law3d, rolling, h, mask3, cforce,
+                      wall_xi, wall_on, table, nmat, law3d, rolling, h, mask3, geo, cforce,
                       ctorque, count, normal_force)
         if partner.size:
             pair_contacts(first, start, partner, xi, on, centre, vel_p, omega_p, vel, omega,
                           radius, inv_mass, inv_inertia_s, mat, table, nmat, law3d, rolling,
-                          h, periodic, lo, hi, mask3, pair_force, pair_ti, pair_tj, pair_fn)
+                          h, periodic, lo, hi, mask3, geo, pair_force, pair_ti, pair_tj,
+                          pair_fn)
             add_pairs(first, start, partner, on, pair_force, pair_ti, pair_tj, pair_fn,
                       cforce, ctorque, count, normal_force)
         kick(first, ng, free, 0.5 * h, vel, angmom, omega, quat, inv_inertia, mass,
@@ -606,8 +964,13 @@ class Contacts:
             self.lo3[1], self.hi3[1] = -1.0, 1.0
         s = setup
         self.first, self.ng = s["first_row"], s["radius"].size
-        self.radius = s["radius"]
-        self.bound = s["radius"]
+        self.radius = s["radius"]          # Hertz radius (level sets: volume-equivalent)
+        self.bound = s["bound"]            # bounding sphere, for the broad phase
+        self.has_levelset = bool((s["kind"] == LEVELSET_GRAIN).any())
+        nb = state.bodies["centre"].shape[0]
+        self.geo = (s["kind"], s["node_start"], s["nodes"], s["grid_of"], s["grid_phi"],
+                    s["grid_offset"], s["grid_shape"], s["grid_origin"], s["grid_spacing"],
+                    np.zeros((nb, 3, 3)), s["fit_reach"])
         self.inv_mass = s["inv_mass"]
         self.inv_inertia_s = s["inv_inertia_scalar"]
         self.mat = s["material_index"]
@@ -616,7 +979,7 @@ class Contacts:
         self.wall_kind, self.wall_par = s["wall_kind"], s["wall_par"]
         self.wall_mat, self.wall_body = s["wall_material"], s["wall_body"]
         self.skin = 0.2 * s["bound_min"]
-        diameter = 2.0 * float(self.bound.max()) + self.skin
+        diameter = 2.0 * float(self.bound[s["kind"] >= 0].max()) + self.skin
         extent = self.hi3 - self.lo3
         self.ncell = np.maximum(np.floor(extent / diameter), 1).astype(np.int64)
         if dim == 2:
@@ -692,18 +1055,21 @@ class Contacts:
         self._rebuild_if_needed()
         vel = b["vel"] if vel is None else vel
         omega = b["omega"] if omega is None else omega
-        wall_contacts(self.first, b["centre"], vel, omega, b["vel"], b["omega"], self.radius, self.inv_mass,
-                      self.inv_inertia_s, self.mat, self.wall_kind, self.wall_par, self.wall_mat,
-                      b["wall_shift"], wall_vel, b["wall_xi"], b["wall_on"], self.table,
-                      self.nmat, self.law3d, self.rolling, h, self.mask3, b["contact_force"],
-                      b["contact_torque"], b["contact_count"], b["contact_normal_force"])
+        if self.has_levelset:
+            rigid.rotations(b["quat"], self.geo[9])
+        wall_contacts(self.first, b["centre"], vel, omega, b["vel"], b["omega"], self.radius,
+                      self.bound, self.inv_mass, self.inv_inertia_s, self.mat, self.wall_kind,
+                      self.wall_par, self.wall_mat, b["wall_shift"], wall_vel, b["wall_xi"],
+                      b["wall_on"], self.table, self.nmat, self.law3d, self.rolling, h,
+                      self.mask3, self.geo, b["contact_force"], b["contact_torque"],
+                      b["contact_count"], b["contact_normal_force"])
         if b["pair_partner"].size:
             pair_contacts(self.first, b["pair_start"], b["pair_partner"], b["pair_xi"],
                           b["pair_on"], b["centre"], vel, omega, b["vel"], b["omega"],
                           self.radius,
                           self.inv_mass, self.inv_inertia_s, self.mat, self.table, self.nmat,
                           self.law3d, self.rolling, h, self.periodic3, self.lo3, self.hi3,
-                          self.mask3, self.pair_force, self.pair_ti, self.pair_tj,
+                          self.mask3, self.geo, self.pair_force, self.pair_ti, self.pair_tj,
                           self.pair_fn)
             add_pairs(self.first, b["pair_start"], b["pair_partner"], b["pair_on"],
                       self.pair_force, self.pair_ti, self.pair_tj, self.pair_fn,
@@ -724,19 +1090,19 @@ class Contacts:
                 b["angmom"], b["omega"], inv_inertia, mass, held_force, held_torque,
                 b["contact_force"], b["contact_torque"], b["contact_count"],
                 b["contact_normal_force"], vel_p, omega_p, b["wall_shift"], wall_motion,
-                wall_vel, self.radius, self.inv_mass, self.inv_inertia_s, self.mat,
+                wall_vel, self.radius, self.bound, self.inv_mass, self.inv_inertia_s, self.mat,
                 self.wall_kind, self.wall_par, self.wall_mat, b["wall_xi"], b["wall_on"],
                 self.table, self.nmat, self.law3d, self.rolling, b["pair_start"],
                 b["pair_partner"], b["pair_xi"], b["pair_on"], self.pair_force, self.pair_ti,
                 self.pair_tj, self.pair_fn, b["pair_ref"], (0.5 * self.skin) ** 2,
-                self.periodic3, self.lo3, self.hi3, self.mask3)
+                self.periodic3, self.lo3, self.hi3, self.mask3, self.geo, self.has_levelset)
         self.substeps += nsub
 
     def gap(self):
         """Smallest gap between grains, and between grains and walls."""
         b = self.state.bodies
         self._rebuild_if_needed()
-        return min_gap(self.first, b["centre"], self.radius, b["pair_start"],
+        return min_gap(self.first, b["centre"], self.bound, b["pair_start"],
                        b["pair_partner"], self.wall_kind, self.wall_par, b["wall_shift"],
                        self.periodic3, self.lo3, self.hi3, self.mask3)
 
@@ -751,6 +1117,43 @@ class Contacts:
 
     def n_substeps(self, dt, grain_speed=0.0):
         return max(1, int(math.ceil(dt / self.time_step(grain_speed) * (1.0 - 1e-12))))
+
+
+def _levelset_arrays(grains):
+    """Contact geometry per grain (kind, bounding radius) and the level sets' nodes and
+    grids, one per distinct shape, flattened for the kernels."""
+    kind = np.array([{"sphere": SPHERE_GRAIN, "levelset": LEVELSET_GRAIN}.get(
+        g.get("kind", "sphere"), NO_CONTACT) for g in grains], np.int64)
+    bound = np.array([g.get("bound", g["radius"]) for g in grains], float)
+    sets, grid_of = [], np.full(len(grains), -1, np.int64)
+    for k, g in enumerate(grains):
+        ls = g.get("levelset")
+        if ls is None:
+            continue
+        for q, other in enumerate(sets):
+            if other is ls:
+                grid_of[k] = q
+                break
+        else:
+            sets.append(ls)
+            grid_of[k] = len(sets) - 1
+    node_start = np.zeros(len(sets) + 1, np.int64)
+    node_start[1:] = np.cumsum([ls.nodes.shape[0] for ls in sets])
+    grid_offset = np.zeros(len(sets) + 1, np.int64)
+    grid_offset[1:] = np.cumsum([ls.phi.size for ls in sets])
+    cat = (lambda arrays, shape: np.ascontiguousarray(np.concatenate(arrays))
+           if arrays else np.zeros(shape))
+    return {"kind": kind, "bound": bound, "grid_of": grid_of, "node_start": node_start,
+            "nodes": cat([ls.nodes for ls in sets], (0, 3)),
+            "grid_phi": cat([ls.phi.ravel() for ls in sets], (0,)),
+            "grid_offset": grid_offset,
+            "grid_shape": np.array([ls.shape for ls in sets], np.int64).reshape(-1, 3),
+            "grid_origin": np.array([ls.origin for ls in sets], float).reshape(-1, 3),
+            "grid_spacing": np.array([ls.spacing for ls in sets], float),
+            # the depth fit (_peak_depth) uses the nodes within 2.5 node spacings
+            "fit_reach": np.array([2.5 * (ls.node_weights.mean() if ls.dim == 2 else
+                                          math.sqrt(ls.node_weights.mean())) for ls in sets],
+                                  float)}
 
 
 def _peak_overlap(pair, mstar, rstar, speed, dim):
@@ -812,9 +1215,10 @@ def contact_setup(grains, walls, dim, first_row, rolling, steps_per_contact, imp
                f"a collision at {impact_speed:.3g} m/s now overlaps up to {peak[0]:.3g} m, "
                f"{peak[0] / peak[1]:.2%} of the radius of {why.split(' against')[0]}, "
                f"{stiffness_scale ** (-0.4 if dim == 3 else -0.5):.3g} x the true overlap")
+    geometry = _levelset_arrays(grains)
     kinds = np.array([WALL_KINDS[w["kind"]] for w in walls], np.int64)
     par = np.array([w["par"] for w in walls], float).reshape(len(walls), 12)
-    return {"first_row": first_row, "radius": radius, "inv_mass": inv_mass,
+    return geometry | {"first_row": first_row, "radius": radius, "inv_mass": inv_mass,
             "inv_inertia_scalar": inv_inertia,
             "material_index": gm, "pair_table": table, "n_materials": nm,
             "rolling": rolling, "wall_kind": kinds, "wall_par": par,
@@ -823,4 +1227,5 @@ def contact_setup(grains, walls, dim, first_row, rolling, steps_per_contact, imp
             "dt_contact": worst / steps_per_contact, "contact_time": worst,
             "contact_time_pair": why, "impact_speed": impact_speed,
             "materials": [m.name for m in mats], "softening_warning": warning,
-            "bound_min": float(radius[touching].min()) if bound_min is None else bound_min}
+            "bound_min": (float(geometry["bound"][touching].min()) if bound_min is None
+                          else bound_min)}
