@@ -29,7 +29,9 @@ SPLASH_HEADROOM = 4.0
 VERLET_VISCOUS_MARGIN = 10.0
 # surface nodes of a level-set grain (contacts): this many across its smallest width
 NODES_ACROSS = {2: 40, 3: 16}
-LOCKED_INERTIA = 1e30   # the rotational inertia factor of a grain with rotation='locked'
+LOCKED_INERTIA = 1e30
+# with contacts, grains may start overlapping walls and each other by this many dp
+OVERLAP_TOLERANCE = 0.1   # the rotational inertia factor of a grain with rotation='locked'
 
 
 def _periodic_columns(scene):
@@ -350,21 +352,32 @@ def _build_grains(scene, origin):
 
 def _check_grain_overlaps(scene, grains, wall_shapes):
     """Grains may touch but not overlap walls or each other at the start: their particles
-    would sit inside another solid, and the contact model (or SPH) would blow them apart."""
-    for i, g in enumerate(grains["list"]):
+    would sit inside another solid, and the contact model (or SPH) would blow them apart.
+    With contacts, overlaps up to OVERLAP_TOLERANCE dp pass (a settled bed is pressed
+    together by its contacts). Pairs are found by their bounding spheres (a k-d tree)."""
+    from scipy.spatial import cKDTree
+    tol = OVERLAP_TOLERANCE * scene.dp if scene.contacts != "none" else 0.0
+    items = grains["list"]
+    centres = np.array([project(g["grain"].position, scene.dim) for g in items])
+    reach = np.array([g["reach"] for g in items])
+    near = {}
+    if len(items) > 1:
+        for i, j in cKDTree(centres).query_pairs(2.0 * float(reach.max()) + scene.dp):
+            if np.linalg.norm(centres[i] - centres[j]) < reach[i] + reach[j] + scene.dp:
+                near.setdefault(min(i, j), []).append(max(i, j))
+    for i, g in enumerate(items):
         a, b = g["span"]
         pts = grains["pos"][a:b]
         for wall, shape in zip(scene.walls, wall_shapes):
-            inside = shape.signed_distance(pts) < 0.0
+            inside = shape.signed_distance(pts) < -tol
             if inside.any():
                 raise SceneError(f"grain '{g['name']}' overlaps wall '{wall.name}' at the start "
                                  f"({int(inside.sum())} of its particles are inside the wall, "
                                  f"e.g. at {np.round(pts[inside][0], 6).tolist()}): move the "
                                  f"grain (its centre of mass is its position) clear of the wall")
-        for j, other in enumerate(grains["list"]):
-            if j <= i:
-                continue
-            inside = other["signed_distance"](pts) < 0.0
+        for j in sorted(near.get(i, ())):
+            other = items[j]
+            inside = other["signed_distance"](pts) < -tol
             if inside.any():
                 raise SceneError(f"grains '{g['name']}' and '{other['name']}' overlap at the "
                                  f"start ({int(inside.sum())} particles of the first lie "

@@ -223,6 +223,62 @@ class Scene:
                                  model or models.DEFAULTS["wall"], slip, material, rotation))
         return self
 
+    def add_packing(self, packing, density=None, material=None, name="grain", **grain):
+        """One grain per packed sphere (disk in 2D) of a `sphdem.bodies.packing.pack`
+        result, named name0, name1, ...; other keywords go to add_grain."""
+        from .bodies.shapes import Disk, Sphere
+        shape = Disk if self.dim == 2 else Sphere
+        if getattr(packing, "dim", self.dim) != self.dim:
+            raise SceneError(f"add_packing: the packing is {packing.dim}D, the scene "
+                             f"{self.dim}D; pack with dim={self.dim}")
+        first = len(self.grains)
+        for k, (centre, radius) in enumerate(zip(packing.centres, packing.radii)):
+            self.add_grain(shape(float(radius)), density=density, material=material,
+                           position=tuple(centre), name=f"{name}{first + k}", **grain)
+        return self
+
+    def settle_grains(self, t_max=2.0, kinetic_ratio=1e-6, progress=False):
+        """Let the free grains settle under gravity with contacts only (no fluid), and
+        move them to where they came to rest: until their kinetic energy is below
+        `kinetic_ratio` x the potential energy they released, or t_max (s). Returns
+        {'time', 'kinetic_energy', 'released', 'settled'} (settled: the criterion was
+        met)."""
+        import copy
+
+        from .build import build
+        from .stepper import Stepper
+        dry = copy.copy(self)
+        dry.fluid_regions, dry.probes = [], []
+        dry.grains = [copy.copy(g) for g in self.grains]
+        dry.t_end = t_max
+        params, state, _ = build(dry)
+        stepper = Stepper(params, state)
+        b = state.bodies
+        rows = np.flatnonzero((b["rigid"] > 0) & (b["free"] > 0))
+        g = np.asarray(self.gravity, float) * ([1.0, 0.0, 1.0] if self.dim == 2 else 1.0)
+        height0 = b["centre"][rows] @ g
+        mass = b["mass"][rows]
+        kinetic, released, settled = math.inf, 0.0, False
+        while state.time < t_max:
+            stepper.step()
+            if state.step % 20:
+                continue
+            kinetic = 0.5 * float((mass * (b["vel"][rows] ** 2).sum(axis=1)).sum()
+                                  + np.einsum("bi,bi->", b["omega"][rows], b["angmom"][rows]))
+            released = float((mass * (b["centre"][rows] @ g - height0)).sum())
+            if released > 0 and kinetic < kinetic_ratio * released:
+                settled = True
+                break
+        first = len(self.walls)
+        for k, grain in enumerate(self.grains):
+            if b["free"][first + k]:
+                grain.position = tuple(float(v) for v in b["centre"][first + k])
+                grain.orientation = b["quat"][first + k].copy()
+                grain.velocity = (0.0, 0.0, 0.0)
+                grain.angular_velocity = (0.0, 0.0, 0.0)
+        return {"time": state.time, "kinetic_energy": kinetic, "released": released,
+                "settled": settled}
+
     def soften_contacts(self, factor):
         """Scale the contact stiffness (E* and G* of every pair) by `factor` < 1 for a
         longer contact time step; build() warns with the overlap it then permits."""

@@ -46,7 +46,7 @@ MACH_STOP_FRACTION = 0.05
 MACH_STOP_STEPS = 20
 # a scene with grains and no fluid steps this many contact time steps at a time (the
 # contacts are sub-cycled inside; particles, output and checks once per step)
-DRY_SUBSTEPS = 20
+DRY_SUBSTEPS = 100
 INTEGRATORS = ("symplectic", "verlet")
 
 
@@ -332,6 +332,8 @@ class Stepper:
         t0 = time.perf_counter()
         passes0 = self._pass_seconds()
         t = self.state.time
+        if self.n_fluid == 0 and self.bodies.contacts is not None:
+            return self._dry_step(t, t0, passes0)
         if not self.rates_fresh:
             self.sort()
             self.rates(t)
@@ -346,6 +348,26 @@ class Stepper:
         else:
             self._symplectic(t, dt)
         self.rates_fresh = False
+        passes = self._pass_seconds() - passes0
+        self.timings["integration"] += time.perf_counter() - t0 - passes
+        return dt
+
+    def _dry_step(self, t, t0, passes0):
+        """A scene of grains without fluid: no SPH pass, the grains' velocity Verlet
+        sub-steps over DRY_SUBSTEPS contact time steps (or dt_fixed)."""
+        p = self.p
+        crit = {"contact": self.bodies.contacts.time_step(self.bodies.max_speed())}
+        self.dt_criteria = crit
+        self.limiter = "fixed" if p.dt_fixed > 0 else "contact"
+        dt = p.dt_fixed if p.dt_fixed > 0 else DRY_SUBSTEPS * crit["contact"]
+        if self.dt_initial is None:
+            self.dt_initial = dt
+        self.bodies.advance_dry(t, dt)
+        self.state.time = t + dt
+        self.state.step += 1
+        self.last_dt = dt
+        self.rates_fresh = False
+        self._check_walls_in_domain()
         passes = self._pass_seconds() - passes0
         self.timings["integration"] += time.perf_counter() - t0 - passes
         return dt

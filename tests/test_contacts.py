@@ -101,12 +101,12 @@ def test_damping_gives_restitution_exactly():
 
 def _floor_scene(dim, gravity, material=SOFT, **grain):
     s = Scene(dim=dim, dp=0.0125, gravity=gravity)
-    s.add_wall(Plane((0, 0, 0), (0, 0, 1), (-0.3, -0.15, -0.1), (0.5, 0.15, 0)), name="floor",
+    s.add_wall(Plane((0, 0, 0), (0, 0, 1), (-0.3, -0.15, -0.1), (0.8, 0.15, 0)), name="floor",
                material=material)
     shape = Disk(0.05) if dim == 2 else Sphere(0.05)
     s.add_grain(shape, material=material, position=(0.0, 0.0, 0.05 * (1 + 1e-6)), name="g",
                 **grain)
-    s.domain = ((-0.4, -0.2, -0.2), (0.6, 0.2, 0.5))
+    s.domain = ((-0.4, -0.2, -0.2), (0.9, 0.2, 0.5))
     s.velocity_scale = 1.0
     return s
 
@@ -164,6 +164,7 @@ def test_oblique_impact(ratio):
     s = _floor_scene(3, (0, 0, 0), velocity=(vt, 0, -vn))
     s.grains[0].position = (0.0, 0.0, r * 1.0001)
     st, info = _stepper(s)
+    st.p.dt_fixed = info["contact"]["dt_contact"]      # sample every contact step
     rows = _rows(st)
     b = st.state.bodies
     m, inertia = b["mass"][rows[0]], b["inertia"][rows[0]][1, 1]
@@ -332,3 +333,70 @@ def test_levelset_block_rests_flat(dim):
     assert np.abs(b["vel"][rows[0]]).max() < 1e-3
     assert abs(b["quat"][rows[0]][0] - 1.0) < 1e-6           # no tilt
     assert abs(b["centre"][rows[0]][0]) < 1e-6
+
+
+def test_rolling_resistance_stops_a_rolling_disk():
+    """constant_torque rolling resistance M = mu_r r F_n on a disk rolling without slip
+    decelerates it at 2/3 mu_r g (I = m r^2 / 2): it stops after 3 v^2 / (4 mu_r g), and
+    stays stopped (the torque never reverses the rotation)."""
+    v0, r, mu_r = 0.5, 0.05, 0.05
+    rolling = Material("rolling_rock", 1.0e8, 0.35, 2700.0, 0.45, 0.35, mu_r)
+    s = _floor_scene(2, (0, 0, -G), material=rolling, velocity=(v0, 0, 0),
+                     angular_velocity=(0, v0 / r, 0))
+    s.rolling_resistance = "constant_torque"
+    st, info = _stepper(s)
+    rows = _rows(st)
+    b = st.state.bodies
+    while b["vel"][rows[0], 0] > 0 and st.state.time < 2.0:
+        st.step()
+    distance = b["centre"][rows[0], 0]
+    expected = 3 * v0 ** 2 / (4 * mu_r * G)
+    assert abs(distance / expected - 1) < 0.02, (distance, expected)
+    for _ in range(50):
+        st.step()
+    assert abs(b["centre"][rows[0], 0] - distance) < 1e-3 * r
+    assert abs(b["omega"][rows[0], 1]) < 1e-3 * v0 / r
+
+
+def _case(name):
+    import os
+    from sphdem.case import load_case
+    return load_case(os.path.join(os.path.dirname(__file__), "..", "cases", f"{name}.py"))
+
+
+def test_dry_heap_comes_to_rest(tmp_path):
+    """cases/dry_heap_2d.py, small: 60 polydisperse disks released as a column on a
+    plane come to rest (kinetic energy below 1e-6 of the potential energy they released)
+    as a heap whose angle is reported; all stay on the floor."""
+    from sphdem.run import run_case
+    summary, sim = run_case(_case("dry_heap_2d"), sets=["n_grains=60", "column_width=10",
+                                                         "soften=0.01", "t_end=1.2"],
+                            out=str(tmp_path), progress=False)
+    assert summary["status"] == "completed"
+    assert summary["kinetic_over_released"] < 1e-6
+    assert 0.0 < summary["angle_of_repose_deg"] < 45.0
+    b = sim.stepper.state.bodies
+    rows = np.flatnonzero(b["rigid"] > 0)
+    assert (b["centre"][rows, 2] > 0).all()
+
+
+@pytest.mark.slow
+def test_settling_disk_rests_on_the_floor(tmp_path):
+    """cases/settling_disk_2d.py at Re = 1 in a short box: the disk falls through the
+    viscous fluid onto the floor and comes to rest there without passing into it
+    (overlap < 1e-3 a); at rest the contact carries its excess weight plus the fluid's
+    residual push (force balance within 1 %)."""
+    from sphdem.run import run_case
+    summary, sim = run_case(_case("settling_disk_2d"),
+                            sets=["Re=1", "H_over_W=1.0", "start_below_top=0.45",
+                                  "margin=0.2", "t_visc=0.3", "n_radius=4"],
+                            out=str(tmp_path), progress=False)
+    g = sim.grains.by_name()["disk"]
+    a = summary["case_params"]["a"] if "case_params" in summary else 1e-3
+    z, vz = g["centre"][:, 2], g["vel"][:, 2]
+    assert z.min() > a * (1 - 1e-3)
+    assert abs(z[-1] / a - 1) < 1e-3
+    assert abs(vz[-1]) < 1e-6 * summary["reference_velocity"]
+    excess = math.pi * a * a * 500.0 * 9.81           # (rho_s - rho0) V g, per unit depth
+    balance = g["contact_force"][-1, 2] + g["force"][-1, 2] - excess
+    assert abs(balance) < 0.01 * excess

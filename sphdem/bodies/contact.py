@@ -42,6 +42,7 @@ grain) at the largest expected impact speed, divided by `steps_per_contact` (20)
 """
 import math
 
+import numba
 import numpy as np
 from numba import njit, prange
 
@@ -187,23 +188,22 @@ def wall_distance(kind, par, p, tol, grad):
     t = 0.0
     for k in range(3):
         t += (p[k] - par[k]) * par[3 + k]
-    rad = np.empty(3)
-    rr = 0.0
-    for k in range(3):
-        rad[k] = p[k] - par[k] - t * par[3 + k]
-        rr += rad[k] * rad[k]
-    rr = math.sqrt(rr)
+    r0 = p[0] - par[0] - t * par[3]
+    r1 = p[1] - par[1] - t * par[4]
+    r2 = p[2] - par[2] - t * par[5]
+    rr = math.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
     dr = rr - par[6]
     da = abs(t) - 0.5 * par[7]
     sign_t = 1.0 if t >= 0 else -1.0
+    inv = 1.0 / rr if rr > 0 else 0.0
     if dr > 0 and da > 0:
         r = math.sqrt(dr * dr + da * da)
-        for k in range(3):
-            grad[k] = (dr * rad[k] / rr + da * sign_t * par[3 + k]) / r
+        grad[0] = (dr * r0 * inv + da * sign_t * par[3]) / r
+        grad[1] = (dr * r1 * inv + da * sign_t * par[4]) / r
+        grad[2] = (dr * r2 * inv + da * sign_t * par[5]) / r
         return r
     if dr > da:
-        for k in range(3):
-            grad[k] = rad[k] / rr if rr > 0 else 0.0
+        grad[0], grad[1], grad[2] = r0 * inv, r1 * inv, r2 * inv
         return dr
     for k in range(3):
         grad[k] = sign_t * par[3 + k]
@@ -335,7 +335,7 @@ def _peak_depth(src_row, src_grid, shift, sign, mode, pc, row, grid, radius, wki
     nu = 6 if law3d else 3
     m[:, :] = 0.0
     count = 0
-    basis = np.empty(6)
+    basis = work[24]
     for k in range(node_start[src_grid], node_start[src_grid + 1]):
         _rotate(rot[src_row], nodes[k], x, False)
         for d in range(3):
@@ -459,14 +459,15 @@ def levelset_wall(g, b, centre, wall_kind, wall_par, wall_shift, w, bound, radiu
 def wall_contacts(first_row, centre, vel, omega, vel_d, omega_d, radius, bound, inv_mass,
                   inv_inertia_s, mat, wall_kind, wall_par, wall_mat, wall_shift, wall_vel,
                   wall_xi, wall_on, table, nmat, law3d, rolling, h, mask3, geo, force,
-                  torque, count, normal_force):
+                  torque, count, normal_force, nthreads):
     """Every grain against every wall: force and torque into rows first_row + g of
     `force`, `torque` (overwritten), touching walls into count, |F_n| into normal_force."""
     ng = radius.size
     nw = wall_kind.size
     kind = geo[0]
-    for g in prange(ng):
-        b = first_row + g
+    # one scratch set per thread, not per grain (no allocation per item)
+    nchunk = max(1, min(nthreads, ng))
+    for chunk in prange(nchunk):
         p = np.empty(3)
         grad = np.empty(3)
         n = np.empty(3)
@@ -477,52 +478,54 @@ def wall_contacts(first_row, centre, vel, omega, vel_d, omega_d, radius, bound, 
         f = np.empty(3)
         m = np.empty(3)
         tq = np.empty(3)
-        work = np.empty((24, 9))
-        for d in range(3):
-            force[b, d] = 0.0
-            torque[b, d] = 0.0
-        count[b] = 0
-        normal_force[b] = 0.0
-        for w in range(nw):
-            if kind[g] == SPHERE_GRAIN:
-                for d in range(3):
-                    p[d] = (centre[b, d] - wall_shift[w, d]) * mask3[d]
-                dist = wall_distance(wall_kind[w], wall_par[w], p, radius[g], grad)
-                delta = radius[g] - dist
-                if dist >= BIG or dist < -radius[g]:
+        work = np.empty((25, 9))
+        for g in range(chunk * ng // nchunk, (chunk + 1) * ng // nchunk):
+            b = first_row + g
+            for d in range(3):
+                force[b, d] = 0.0
+                torque[b, d] = 0.0
+            count[b] = 0
+            normal_force[b] = 0.0
+            for w in range(nw):
+                if kind[g] == SPHERE_GRAIN:
+                    for d in range(3):
+                        p[d] = (centre[b, d] - wall_shift[w, d]) * mask3[d]
+                    dist = wall_distance(wall_kind[w], wall_par[w], p, radius[g], grad)
+                    delta = radius[g] - dist
+                    if dist >= BIG or dist < -radius[g]:
+                        delta = 0.0
+                    for d in range(3):
+                        n[d] = -grad[d] * mask3[d]
+                        arm[d] = n[d] * (radius[g] - 0.5 * delta)
+                elif kind[g] == LEVELSET_GRAIN:
+                    delta = levelset_wall(g, b, centre, wall_kind, wall_par, wall_shift, w,
+                                          bound[g], radius[g], geo, mask3, n, arm, work)
+                else:
                     delta = 0.0
+                if delta <= 0.0:
+                    wall_on[g, w] = 0
+                    for d in range(3):
+                        wall_xi[g, w, d] = 0.0
+                    continue
+                _cross(omega[b], arm, wxr)
                 for d in range(3):
-                    n[d] = -grad[d] * mask3[d]
-                    arm[d] = n[d] * (radius[g] - 0.5 * delta)
-            elif kind[g] == LEVELSET_GRAIN:
-                delta = levelset_wall(g, b, centre, wall_kind, wall_par, wall_shift, w,
-                                      bound[g], radius[g], geo, mask3, n, arm, work)
-            else:
-                delta = 0.0
-            if delta <= 0.0:
-                wall_on[g, w] = 0
+                    vrel[d] = (vel[b, d] + wxr[d] - wall_vel[w, d]) * mask3[d]
+                _cross(omega_d[b], arm, wxr)
                 for d in range(3):
-                    wall_xi[g, w, d] = 0.0
-                continue
-            _cross(omega[b], arm, wxr)
-            for d in range(3):
-                vrel[d] = (vel[b, d] + wxr[d] - wall_vel[w, d]) * mask3[d]
-            _cross(omega_d[b], arm, wxr)
-            for d in range(3):
-                vdr[d] = (vel_d[b, d] + wxr[d] - wall_vel[w, d]) * mask3[d]
-            prop = table[mat[g] * nmat + wall_mat[w]]
-            fn = contact_law(delta, n, vrel, vdr, omega[b], wall_xi[g, w], 1.0 / inv_mass[g],
-                             radius[g], 1.0 / inv_inertia_s[g], prop, law3d, rolling, h, f, m)
-            wall_on[g, w] = 1
-            _cross(arm, f, tq)
-            for d in range(3):
-                force[b, d] += f[d]
-                torque[b, d] += tq[d] + m[d]
-            count[b] += 1
-            normal_force[b] += fn
+                    vdr[d] = (vel_d[b, d] + wxr[d] - wall_vel[w, d]) * mask3[d]
+                prop = table[mat[g] * nmat + wall_mat[w]]
+                fn = contact_law(delta, n, vrel, vdr, omega[b], wall_xi[g, w], 1.0 / inv_mass[g],
+                                 radius[g], 1.0 / inv_inertia_s[g], prop, law3d, rolling, h, f, m)
+                wall_on[g, w] = 1
+                _cross(arm, f, tq)
+                for d in range(3):
+                    force[b, d] += f[d]
+                    torque[b, d] += tq[d] + m[d]
+                count[b] += 1
+                normal_force[b] += fn
 
 
-# -- grain pairs ----------------------------------------------------------------------
+    # -- grain pairs ----------------------------------------------------------------------
 @njit(cache=True)
 def bin_grains(centre, first_row, lo, cell, ncell, cell_of, order, cell_start):
     """Counting sort of the grains by the cell of their centre (clamped into the grid)."""
@@ -714,12 +717,15 @@ def levelset_pair(i, j, bi, bj, dvec, centre, radius, geo, mask3, n, ai, work):
 @njit(cache=True, parallel=True)
 def pair_contacts(first_row, start, partner, xi, on, centre, vel, omega, vel_d, omega_d,
                   radius, inv_mass, inv_inertia_s, mat, table, nmat, law3d, rolling, h,
-                  periodic, plo, phi, mask3, geo, pair_force, pair_ti, pair_tj, pair_fn):
+                  periodic, plo, phi, mask3, geo, pair_force, pair_ti, pair_tj, pair_fn,
+                  nthreads):
     """Candidate pairs: force on i, torques on i and j, |F_n| per pair. Disks and spheres
     analytically, level-set grains by their nodes."""
     ng = start.size - 1
     kind = geo[0]
-    for i in prange(ng):
+    # one scratch set per thread, not per grain (no allocation per item)
+    nchunk = max(1, min(nthreads, ng))
+    for chunk in prange(nchunk):
         n = np.empty(3)
         dvec = np.empty(3)
         ai = np.empty(3)
@@ -731,61 +737,62 @@ def pair_contacts(first_row, start, partner, xi, on, centre, vel, omega, vel_d, 
         wrel = np.empty(3)
         f = np.empty(3)
         m = np.empty(3)
-        work = np.empty((24, 9))
-        bi = first_row + i
-        for k in range(start[i], start[i + 1]):
-            j = partner[k]
-            bj = first_row + j
-            r2 = 0.0
-            for d in range(3):
-                dvec[d] = _min_image(centre[bj, d] - centre[bi, d], d, periodic, plo, phi) * mask3[d]
-                r2 += dvec[d] * dvec[d]
-            dist = math.sqrt(r2)
-            if kind[i] < 0 or kind[j] < 0:
-                delta = 0.0
-            elif kind[i] == SPHERE_GRAIN and kind[j] == SPHERE_GRAIN:
-                delta = radius[i] + radius[j] - dist
-                if dist > 0.0:
-                    for d in range(3):
-                        n[d] = dvec[d] / dist
-                        ai[d] = n[d] * (radius[i] - 0.5 * delta)
-            else:
-                delta = levelset_pair(i, j, bi, bj, dvec, centre, radius, geo, mask3, n, ai,
-                                      work)
-            if delta <= 0.0 or dist == 0.0:
-                on[k] = 0
-                pair_fn[k] = 0.0
+        work = np.empty((25, 9))
+        for i in range(chunk * ng // nchunk, (chunk + 1) * ng // nchunk):
+            bi = first_row + i
+            for k in range(start[i], start[i + 1]):
+                j = partner[k]
+                bj = first_row + j
+                r2 = 0.0
                 for d in range(3):
-                    xi[k, d] = 0.0
-                    pair_force[k, d] = 0.0
-                    pair_ti[k, d] = 0.0
-                    pair_tj[k, d] = 0.0
-                continue
-            for d in range(3):
-                aj[d] = ai[d] - dvec[d]
-            _cross(omega[bi], ai, vi)
-            _cross(omega[bj], aj, vj)
-            for d in range(3):
-                vrel[d] = (vel[bi, d] + vi[d] - vel[bj, d] - vj[d]) * mask3[d]
-                wrel[d] = omega[bi, d] - omega[bj, d]
-            _cross(omega_d[bi], ai, vi)
-            _cross(omega_d[bj], aj, vj)
-            for d in range(3):
-                vdr[d] = (vel_d[bi, d] + vi[d] - vel_d[bj, d] - vj[d]) * mask3[d]
-            # fixed and prescribed grains have zero inverse mass and inertia
-            mstar = 1.0 / (inv_mass[i] + inv_mass[j])
-            rstar = radius[i] * radius[j] / (radius[i] + radius[j])
-            istar = 1.0 / (inv_inertia_s[i] + inv_inertia_s[j])
-            prop = table[mat[i] * nmat + mat[j]]
-            pair_fn[k] = contact_law(delta, n, vrel, vdr, wrel, xi[k], mstar, rstar, istar,
-                                     prop, law3d, rolling, h, f, m)
-            on[k] = 1
-            _cross(ai, f, vi)
-            _cross(aj, f, vj)
-            for d in range(3):
-                pair_force[k, d] = f[d]
-                pair_ti[k, d] = vi[d] + m[d]
-                pair_tj[k, d] = -vj[d] - m[d]
+                    dvec[d] = _min_image(centre[bj, d] - centre[bi, d], d, periodic, plo, phi) * mask3[d]
+                    r2 += dvec[d] * dvec[d]
+                dist = math.sqrt(r2)
+                if kind[i] < 0 or kind[j] < 0:
+                    delta = 0.0
+                elif kind[i] == SPHERE_GRAIN and kind[j] == SPHERE_GRAIN:
+                    delta = radius[i] + radius[j] - dist
+                    if dist > 0.0:
+                        for d in range(3):
+                            n[d] = dvec[d] / dist
+                            ai[d] = n[d] * (radius[i] - 0.5 * delta)
+                else:
+                    delta = levelset_pair(i, j, bi, bj, dvec, centre, radius, geo, mask3, n, ai,
+                                          work)
+                if delta <= 0.0 or dist == 0.0:
+                    on[k] = 0
+                    pair_fn[k] = 0.0
+                    for d in range(3):
+                        xi[k, d] = 0.0
+                        pair_force[k, d] = 0.0
+                        pair_ti[k, d] = 0.0
+                        pair_tj[k, d] = 0.0
+                    continue
+                for d in range(3):
+                    aj[d] = ai[d] - dvec[d]
+                _cross(omega[bi], ai, vi)
+                _cross(omega[bj], aj, vj)
+                for d in range(3):
+                    vrel[d] = (vel[bi, d] + vi[d] - vel[bj, d] - vj[d]) * mask3[d]
+                    wrel[d] = omega[bi, d] - omega[bj, d]
+                _cross(omega_d[bi], ai, vi)
+                _cross(omega_d[bj], aj, vj)
+                for d in range(3):
+                    vdr[d] = (vel_d[bi, d] + vi[d] - vel_d[bj, d] - vj[d]) * mask3[d]
+                # fixed and prescribed grains have zero inverse mass and inertia
+                mstar = 1.0 / (inv_mass[i] + inv_mass[j])
+                rstar = radius[i] * radius[j] / (radius[i] + radius[j])
+                istar = 1.0 / (inv_inertia_s[i] + inv_inertia_s[j])
+                prop = table[mat[i] * nmat + mat[j]]
+                pair_fn[k] = contact_law(delta, n, vrel, vdr, wrel, xi[k], mstar, rstar, istar,
+                                         prop, law3d, rolling, h, f, m)
+                on[k] = 1
+                _cross(ai, f, vi)
+                _cross(aj, f, vj)
+                for d in range(3):
+                    pair_force[k, d] = f[d]
+                    pair_ti[k, d] = vi[d] + m[d]
+                    pair_tj[k, d] = -vj[d] - m[d]
 
 
 @njit(cache=True)
@@ -861,19 +868,47 @@ def predict_velocity(first_row, ng, free, half, vel, angmom, quat, inv_inertia, 
 
 
 @njit(cache=True)
+def _turn(q, omega, h):
+    """q <- exp(h omega / 2) q: the exact rotation at a constant angular velocity."""
+    w = math.sqrt(omega[0] ** 2 + omega[1] ** 2 + omega[2] ** 2)
+    if w == 0.0:
+        return
+    half = 0.5 * w * h
+    c, sn = math.cos(half), math.sin(half) / w
+    a0, a1, a2, a3 = c, sn * omega[0], sn * omega[1], sn * omega[2]
+    w0, x0, y0, z0 = q[0], q[1], q[2], q[3]
+    q[0] = a0 * w0 - a1 * x0 - a2 * y0 - a3 * z0
+    q[1] = a0 * x0 + a1 * w0 + a2 * z0 - a3 * y0
+    q[2] = a0 * y0 - a1 * z0 + a2 * w0 + a3 * x0
+    q[3] = a0 * z0 + a1 * y0 - a2 * x0 + a3 * w0
+    norm = math.sqrt(q[0] ** 2 + q[1] ** 2 + q[2] ** 2 + q[3] ** 2)
+    for d in range(4):
+        q[d] /= norm
+
+
+@njit(cache=True)
 def drift(first_row, ng, moving, free, h, centre, quat, vel, angmom, omega, inv_inertia,
-          periodic, lo, hi):
-    """X += h V, orientation over h at constant L (free) or omega (prescribed)."""
+          periodic, lo, hi, planar):
+    """X += h V, orientation over h at constant L (free) or omega (prescribed): exactly
+    where omega is constant over the drift (2D: about y; spheres: isotropic inertia),
+    otherwise by RK4 (rigid.py)."""
     zero = np.zeros(3)
     R = np.empty((3, 3))
+    scratch = np.empty((10, 4))
     for g in range(ng):
         b = first_row + g
         if not moving[b]:
             continue
         for d in range(3):
             centre[b, d] = wrap_coordinate(centre[b, d] + h * vel[b, d], d, periodic, lo, hi)
-        rigid._orientation_rk4(quat[b], angmom[b], zero, h, inv_inertia[b], free[b],
-                               omega[b], quat[b])
+        ii = inv_inertia[b]
+        isotropic = (ii[0, 1] == 0.0 and ii[0, 2] == 0.0 and ii[1, 2] == 0.0
+                     and ii[0, 0] == ii[1, 1] and ii[1, 1] == ii[2, 2])
+        if planar or isotropic or not free[b]:
+            _turn(quat[b], omega[b], h)
+            continue
+        rigid.orientation_rk4(quat[b], angmom[b], zero, h, inv_inertia[b], free[b],
+                              omega[b], quat[b], scratch)
         if free[b]:
             rigid._omega_from_angmom(quat[b], inv_inertia[b], angmom[b], omega[b], R)
 
@@ -911,7 +946,7 @@ def subcycle(nsub, h, first, free, moving, centre, quat, vel, angmom, omega, inv
              omega_p, wall_shift, wall_motion, wall_vel, radius, bound, inv_mass,
              inv_inertia_s, mat, wall_kind, wall_par, wall_mat, wall_xi, wall_on, table, nmat,
              law3d, rolling, start, partner, xi, on, pair_force, pair_ti, pair_tj, pair_fn,
-             ref, half_skin2, periodic, lo, hi, mask3, geo, has_levelset):
+             ref, half_skin2, periodic, lo, hi, mask3, geo, has_levelset, nthreads):
     """Up to nsub velocity-Verlet sub-steps of h with the contacts recomputed in each
     (module docstring); stops early, returning the sub-steps done, when a grain has moved
     half the skin since the candidate list was built (the caller rebuilds it)."""
@@ -920,7 +955,7 @@ def subcycle(nsub, h, first, free, moving, centre, quat, vel, angmom, omega, inv
         kick(first, ng, free, 0.5 * h, vel, angmom, omega, quat, inv_inertia, mass,
              held_force, held_torque, cforce, ctorque, mask3)
         drift(first, ng, moving, free, h, centre, quat, vel, angmom, omega, inv_inertia,
-              periodic, lo, hi)
+              periodic, lo, hi, mask3[1] == 0.0)
         for w in range(wall_motion.shape[0]):
             for d in range(3):
                 wall_shift[w, d] += h * wall_motion[w, d]
@@ -932,12 +967,12 @@ def subcycle(nsub, h, first, free, moving, centre, quat, vel, angmom, omega, inv
         wall_contacts(first, centre, vel_p, omega_p, vel, omega, radius, bound, inv_mass,
                       inv_inertia_s, mat, wall_kind, wall_par, wall_mat, wall_shift, wall_vel,
                       wall_xi, wall_on, table, nmat, law3d, rolling, h, mask3, geo, cforce,
-                      ctorque, count, normal_force)
+                      ctorque, count, normal_force, nthreads)
         if partner.size:
             pair_contacts(first, start, partner, xi, on, centre, vel_p, omega_p, vel, omega,
                           radius, inv_mass, inv_inertia_s, mat, table, nmat, law3d, rolling,
                           h, periodic, lo, hi, mask3, geo, pair_force, pair_ti, pair_tj,
-                          pair_fn)
+                          pair_fn, nthreads)
             add_pairs(first, start, partner, on, pair_force, pair_ti, pair_tj, pair_fn,
                       cforce, ctorque, count, normal_force)
         kick(first, ng, free, 0.5 * h, vel, angmom, omega, quat, inv_inertia, mass,
@@ -1062,7 +1097,7 @@ class Contacts:
                       self.wall_par, self.wall_mat, b["wall_shift"], wall_vel, b["wall_xi"],
                       b["wall_on"], self.table, self.nmat, self.law3d, self.rolling, h,
                       self.mask3, self.geo, b["contact_force"], b["contact_torque"],
-                      b["contact_count"], b["contact_normal_force"])
+                      b["contact_count"], b["contact_normal_force"], numba.get_num_threads())
         if b["pair_partner"].size:
             pair_contacts(self.first, b["pair_start"], b["pair_partner"], b["pair_xi"],
                           b["pair_on"], b["centre"], vel, omega, b["vel"], b["omega"],
@@ -1070,7 +1105,7 @@ class Contacts:
                           self.inv_mass, self.inv_inertia_s, self.mat, self.table, self.nmat,
                           self.law3d, self.rolling, h, self.periodic3, self.lo3, self.hi3,
                           self.mask3, self.geo, self.pair_force, self.pair_ti, self.pair_tj,
-                          self.pair_fn)
+                          self.pair_fn, numba.get_num_threads())
             add_pairs(self.first, b["pair_start"], b["pair_partner"], b["pair_on"],
                       self.pair_force, self.pair_ti, self.pair_tj, self.pair_fn,
                       b["contact_force"], b["contact_torque"], b["contact_count"],
@@ -1095,7 +1130,8 @@ class Contacts:
                 self.table, self.nmat, self.law3d, self.rolling, b["pair_start"],
                 b["pair_partner"], b["pair_xi"], b["pair_on"], self.pair_force, self.pair_ti,
                 self.pair_tj, self.pair_fn, b["pair_ref"], (0.5 * self.skin) ** 2,
-                self.periodic3, self.lo3, self.hi3, self.mask3, self.geo, self.has_levelset)
+                self.periodic3, self.lo3, self.hi3, self.mask3, self.geo, self.has_levelset,
+                numba.get_num_threads())
         self.substeps += nsub
 
     def gap(self):

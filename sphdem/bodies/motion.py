@@ -167,6 +167,19 @@ class RigidBodies:
         self.place()
         self.timings["bodies"] += time.perf_counter() - t0
 
+    def advance_dry(self, t, dt):
+        """One step of grains without fluid: the contact sub-steps from the table's state
+        (no predictor: nothing needs the half step), then their particles."""
+        t0 = time.perf_counter()
+        b, n = self.state.bodies, self.state_n
+        m = self.moving
+        for key in ("centre", "quat", "vel", "angmom", "omega"):
+            n[key][m] = b[key][m]
+        self._set_prescribed(t + 0.5 * dt)
+        self._corrector_with_contacts(t, dt)
+        self.place()
+        self.timings["bodies"] += time.perf_counter() - t0
+
     def _corrector_with_contacts(self, t, dt):
         """The corrector as velocity Verlet sub-steps from step n, contacts recomputed in
         each, the fluid's half-step force and torque held (contact.py docstring)."""

@@ -148,11 +148,18 @@ def _stage_omega(q, L0, torque, s, inv_inertia, free, omega_set, omega, R, L):
 def _orientation_rk4(q0, L0, torque, h, inv_inertia, free, omega_set, q_out):
     """q_out = q0 advanced over a time h by dq/dt = 1/2 (0, omega) q (one RK4 step),
     normalised."""
-    R = np.empty((3, 3))
-    L = np.empty(3)
-    w = np.empty(3)
-    k = np.empty((4, 4))
-    qt = np.empty(4)
+    orientation_rk4(q0, L0, torque, h, inv_inertia, free, omega_set, q_out,
+                    np.empty((10, 4)))
+
+
+@njit(cache=True)
+def orientation_rk4(q0, L0, torque, h, inv_inertia, free, omega_set, q_out, scratch):
+    """_orientation_rk4 with caller-owned work space (10, 4): no allocation."""
+    R = scratch[0:3, 0:3]
+    L = scratch[3, :3]
+    w = scratch[4, :3]
+    qt = scratch[5]
+    k = scratch[6:10]
     for stage in range(4):
         frac = (0.0, 0.5, 0.5, 1.0)[stage]
         for d in range(4):
