@@ -545,8 +545,9 @@ def _contact_setup(scene, grains, n_walls, dlo, dhi, gravity, info, table):
                           scene.contact_steps, impact, scene.contact_stiffness_scale,
                           bound_min=float(radii.min()))
     info["contact"] = {"model": scene.contacts, "rolling_resistance": scene.rolling_resistance,
-                       "contact_time": setup["contact_time"], "dt_contact": setup["dt_contact"],
-                       "limited_by": setup["contact_time_pair"], "impact_speed": impact,
+                       "contact_time": float(setup["contact_time"]),
+                       "dt_contact": float(setup["dt_contact"]),
+                       "limited_by": setup["contact_time_pair"], "impact_speed": float(impact),
                        "materials": setup["materials"], "walls": len(walls),
                        "stiffness_scale": scene.contact_stiffness_scale}
     if scene.contact_stiffness_scale != 1.0:

@@ -358,6 +358,12 @@ class Simulation:
             "mach": {k: v for k, v in self.stepper.mach.items() if k != "consecutive"},
             "warnings": list(self.info.get("warnings", [])) + self._mach_warnings(),
         }
+        self.summary["dt_criteria_last"] = {k: float(v) for k, v in
+                                            self.stepper.dt_criteria.items()}
+        contacts = self.stepper.bodies.contacts
+        if contacts is not None:
+            self.summary["contacts"] = dict(self.info["contact"], substeps=contacts.substeps,
+                                            list_rebuilds=contacts.n_builds)
         if self.grains is not None:
             self.summary["grains"] = self.grains.final_state()
         evaluate_error = None

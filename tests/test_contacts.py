@@ -13,7 +13,7 @@ import pytest
 from sphdem.bodies.materials import Material, contact_time, damping_for, pair_properties
 from sphdem.bodies.shapes import Disk, Sphere
 from sphdem.build import build
-from sphdem.geometry import Plane, Tank
+from sphdem.geometry import Box, Plane, Tank
 from sphdem.scene import Scene
 from sphdem.stepper import Stepper
 
@@ -400,3 +400,31 @@ def test_settling_disk_rests_on_the_floor(tmp_path):
     excess = math.pi * a * a * 500.0 * 9.81           # (rho_s - rho0) V g, per unit depth
     balance = g["contact_force"][-1, 2] + g["force"][-1, 2] - excess
     assert abs(balance) < 0.01 * excess
+
+
+def test_packing_settles_before_the_fluid():
+    """pack -> add_packing -> settle_grains: 30 polydisperse disks dropped dry into a tank
+    settle (kinetic energy below 1e-6 of the energy released), lie on the floor and on
+    each other within the start-overlap tolerance, and the scene then builds with fluid
+    around them."""
+    from sphdem import Box as FluidBox, Fluid
+    from sphdem.bodies.packing import Uniform, pack
+    from sphdem.build import OVERLAP_TOLERANCE
+    s = Scene(dim=2, dp=0.002, gravity=(0, 0, -G), fluid=Fluid(nu=1e-4))
+    s.add_wall(Tank((0, 0, 0), (0.2, 0, 0.3)), name="tank", material=SOFT)
+    bed = pack(Box((0.0, 0, 0.02), (0.2, 0, 0.08)), Uniform(0.008, 0.012), 0.3, dim=2,
+               seed=2)
+    s.add_packing(bed, material=SOFT)
+    s.soften_contacts(0.1)
+    report = s.settle_grains(t_max=2.0)
+    assert report["settled"], report
+    x = np.array([g.position for g in s.grains])[:, [0, 2]]
+    r = np.array([g.shape.radius for g in s.grains])
+    tol = OVERLAP_TOLERANCE * s.dp
+    assert (x[:, 1] - r > -tol).all()
+    gap = np.linalg.norm(x[:, None] - x[None], axis=2) - r[:, None] - r[None]
+    assert gap[np.triu_indices(len(r), 1)].min() > -tol
+    assert x[:, 1].max() < 0.08            # they fell
+    s.add_fluid(FluidBox((0, 0, 0), (0.2, 0, 0.1)))
+    params, state, info = build(s)
+    assert info["n_fluid"] > 0 and info["n_grains"] == len(r)
