@@ -90,9 +90,14 @@ def evaluate(run):
     mat, shape, mass, mstar, rstar, v_rel, pair, t_c = _reference(p)
     a = run.grains["a"]
     t = a["time"]
-    pressed = a["contact_normal_force"][:, 0] > 0
-    dt = run.scene.probe_interval
-    measured_tc = float(pressed.sum() * dt)
+    pressed = np.flatnonzero(a["contact_normal_force"][:, 0] > 0)
+    # from midway between the last sample before and the first in contact to midway
+    # between the last in contact and the first after (robust to skipped samples)
+    first, last = pressed[0], pressed[-1]
+    start = 0.5 * (t[first - 1] + t[first]) if first > 0 else t[first]
+    end = 0.5 * (t[last] + t[last + 1]) if last + 1 < t.size else t[last]
+    dt = float(np.diff(t).max())
+    measured_tc = float(end - start)
     vz = a["vel"][:, 2] - (run.grains["b"]["vel"][:, 2] if p["partner"] == "grain" else 0.0)
     e = float(abs(vz[-1]) / v_rel)
     out = {"restitution": e, "restitution_reference": mat.restitution,

@@ -3,7 +3,7 @@ import os
 
 from common import REPORT
 
-ORDER = ["cases", "convergence", "accuracy_vs_cost", "shifting", "dambreak_impact", "grains", "surge",
+ORDER = ["cases", "convergence", "accuracy_vs_cost", "shifting", "dambreak_impact", "grains", "contacts", "surge",
          "failures"]
 
 if __name__ == "__main__":

@@ -129,28 +129,35 @@ def oblique():
     return "\n".join(md), data
 
 
+def _heap_row(s, mur, stiffness):
+    if s["status"] != "completed":
+        why = s.get("diagnosis", {}).get("reason", s["status"])
+        return [mur, stiffness, f"no heap ({why} at t = "
+                f"{s.get('diagnosis', {}).get('time', float('nan')):.2f} s)", "-", "-", "-",
+                f"{s['wall_seconds']:.0f} s"]
+    return [mur, stiffness, f"{s['angle_of_repose_deg']:.1f}", f"{s['heap_height']:.3f}",
+            f"{s['kinetic_over_released']:.1e}", s["n_steps"], f"{s['wall_seconds']:.0f} s"]
+
+
 def heaps():
     rows, data = [], {}
     for mur in ROLLING:
         name = f"heap_mur{mur}_soft"
         s = get(name, "dry_heap_2d", {"rolling_friction": mur, "soften": 0.01})
         data[name] = s
-        rows.append([mur, "0.01", f"{s['angle_of_repose_deg']:.1f}",
-                     f"{s['heap_height']:.3f}", f"{s['kinetic_over_released']:.1e}",
-                     s["n_steps"], f"{s['wall_seconds']:.0f} s"])
+        rows.append(_heap_row(s, mur, "0.01"))
     name = "heap_mur0.1_stiff"
     s = get(name, "dry_heap_2d", {"rolling_friction": 0.1, "soften": 1.0})
     data[name] = s
-    rows.append([0.1, "1 (limestone)", f"{s['angle_of_repose_deg']:.1f}",
-                 f"{s['heap_height']:.3f}", f"{s['kinetic_over_released']:.1e}",
-                 s["n_steps"], f"{s['wall_seconds']:.0f} s"])
+    rows.append(_heap_row(s, 0.1, "1 (limestone)"))
     md = ["## 3. Dry heaps of disks\n",
           "`cases/dry_heap_2d.py`: 300 log-normal limestone disks (median 1 cm), mu = 0.5, "
           "released as a column 25 d wide, 2.5 s. The angle is a least-squares line through "
           "the heap's top surface between 15 and 85 % of its height (both flanks averaged); "
           "a collapsing column leaves a deposit with concave flanks, so this is the deposit "
           "angle, lower than a slowly poured heap's. Disks without rolling resistance "
-          "roll away (a heap of disks needs it, as real grains' angularity provides).\n",
+          "roll away and off the floor (a heap of disks needs it, as real grains' angularity "
+          "provides).\n",
           table(["mu_r", "stiffness", "angle (deg)", "height (m)", "KE / released",
                  "steps", "wall"], rows)]
     return "\n".join(md), data
