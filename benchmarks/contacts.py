@@ -1,9 +1,9 @@
 """Contact pass cost (bodies/contact.py): per sub-step for 1k, 10k and 100k dry spheres
 and its scaling with the number of grains; and what sub-cycling costs a fluid step.
 
-  dry     spheres of diameters uniform in [d, 1.2 d] packed at volume fraction 0.5 in a
-          periodic cube (sphdem.bodies.packing), radii then grown by 3 % so that most
-          grains press on a few others; random velocities. Timed: Contacts.advance (velocity
+  dry     spheres on a jittered cubic lattice in a periodic cube, radii in
+          [0.49, 0.51] x the spacing, so most neighbours press (about three contacts per
+          sphere); random velocities of 1 cm/s. Timed: Contacts.advance (velocity
           Verlet sub-steps: kicks, drift, walls, pairs, candidate list rebuilds) per
           sub-step, per grain and per contact, by thread count.
   fluid   a 2D tank of water with 40 disks resting on its floor, stepped with contacts
@@ -30,18 +30,19 @@ sys.path.insert(0, os.path.dirname(HERE))
 from sphdem.bodies import contact as dem  # noqa: E402
 from sphdem.bodies import rigid  # noqa: E402
 from sphdem.bodies.materials import material  # noqa: E402
-from sphdem.bodies.packing import Uniform, pack  # noqa: E402
-from sphdem.geometry import Box  # noqa: E402
 from sphdem.state import State  # noqa: E402
 
 
 def dry_setup(n, d=0.01, seed=1):
-    """A Contacts object over n pressed spheres in a periodic cube, and its state."""
-    mean_volume = math.pi / 6 * d ** 3 * (1.2 ** 4 - 1) / 0.8    # E[d^3] of U[d, 1.2 d]
-    side = (n * mean_volume / 0.5) ** (1 / 3)
-    packing = pack(Box((0, 0, 0), (side, side, side)), Uniform(d, 1.2 * d), 0.5, dim=3,
-                   seed=seed)
-    radii = packing.radii * 1.03
+    """A Contacts object over about n pressed spheres in a periodic cube, and its state:
+    a cubic lattice of spacing d whose radii are drawn in [0.49, 0.51] d, jittered by
+    0.5 % of d, so most neighbours overlap slightly (up to six contacts a sphere)."""
+    rng = np.random.default_rng(seed)
+    m = max(2, round(n ** (1 / 3)))
+    side = m * d
+    idx = np.stack(np.meshgrid(*[np.arange(m)] * 3, indexing="ij"), -1).reshape(-1, 3)
+    centres = (idx + 0.5) * d + rng.uniform(-0.005, 0.005, idx.shape) * d
+    radii = rng.uniform(0.49, 0.51, len(idx)) * d
     ng = radii.size
     mat = material("limestone")
     mass = mat.density * 4 / 3 * math.pi * radii ** 3
@@ -50,12 +51,11 @@ def dry_setup(n, d=0.01, seed=1):
                "material": mat} for k, (r, m) in enumerate(zip(radii, mass))]
     setup = dem.contact_setup(grains, [], 3, 0, "none", 20, 1.0)
     table = rigid.new_body_table(ng)
-    table["centre"][:] = packing.centres
+    table["centre"][:] = centres
     table["mass"][:] = mass
     table["inertia"][:] = np.eye(3)[None] * (0.4 * mass * radii ** 2)[:, None, None]
     table["rigid"][:] = 1
     table["free"][:] = 1
-    rng = np.random.default_rng(seed)
     table["vel"][:] = rng.normal(0, 0.01, (ng, 3))
     table["angmom"][:] = rigid.angular_momentum(table["quat"], table["inertia"], table["omega"])
     state = State({"pos": np.zeros((0, 3))}, bodies=table)
@@ -141,7 +141,7 @@ def main():
             for t in (int(x) for x in args.threads.split(",")):
                 row = time_dry(n, t)
                 out["dry"].append(row)
-                print(json.dumps(row))
+                print(json.dumps(row), flush=True)
     if args.part in ("fluid", "all"):
         numba.set_num_threads(1)
         out["fluid"] = time_fluid()

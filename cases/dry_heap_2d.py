@@ -47,6 +47,7 @@ PARAMS = {
     "rolling_friction": (0.1, "rolling friction coefficient mu_r (torque mu_r R* F_n)"),
     "soften": (1.0, "contact stiffness factor (< 1: faster, more overlap; warned)"),
     "t_end": (2.5, "end time (s)"),
+    "floor": (12.0, "half-length of the floor in column heights (rolling disks run far)"),
     "seed": (1, "packing seed"),
     "fit_low": (0.15, "flank fit from this fraction of the heap height"),
     "fit_high": (0.85, "... to this fraction"),
@@ -76,8 +77,9 @@ def build(p):
     s = Scene(dim=2, dp=p["d_min_ratio"] * d / 4, gravity=(0.0, 0.0, -G))
     s.default_material = mat
     s.rolling_resistance = "constant_torque"
-    # a floor wide enough for the run-out (a heap spreads a few column heights)
-    half = width / 2 + 4.0 * (height + p["lift"] * d)
+    # a floor long enough for the run-out: a heap spreads a few column heights, but a
+    # disk that rolls off it leaves the domain (with mu_r = 0.05 they roll ~1.5 m)
+    half = width / 2 + p["floor"] * (height + p["lift"] * d)
     s.add_wall(Plane((0, 0, 0), (0, 0, 1), (-half, 0, -d), (half, 0, 0)), name="floor")
     s.add_packing(packing, material=mat, name="g")
     if p["soften"] != 1.0:

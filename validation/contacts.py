@@ -155,9 +155,11 @@ def heaps():
           "released as a column 25 d wide, 2.5 s. The angle is a least-squares line through "
           "the heap's top surface between 15 and 85 % of its height (both flanks averaged); "
           "a collapsing column leaves a deposit with concave flanks, so this is the deposit "
-          "angle, lower than a slowly poured heap's. Disks without rolling resistance "
-          "roll away and off the floor (a heap of disks needs it, as real grains' angularity "
-          "provides).\n",
+          "angle, lower than a slowly poured heap's. Without rolling resistance the disks "
+          "keep rolling (still 1 % of the released energy at 2.5 s) and spread into a layer: "
+          "a heap of disks needs it, as real grains' angularity provides. The angle rises "
+          "with mu_r; the true limestone stiffness (10 x more sub-steps) gives 0.8 deg less "
+          "than the 100 x softened one.\n",
           table(["mu_r", "stiffness", "angle (deg)", "height (m)", "KE / released",
                  "steps", "wall"], rows)]
     return "\n".join(md), data
