@@ -6,7 +6,7 @@ and its scaling with the number of grains; and what sub-cycling costs a fluid st
           sphere); random velocities of 1 cm/s. Timed: Contacts.advance (velocity
           Verlet sub-steps: kicks, drift, walls, pairs, candidate list rebuilds) per
           sub-step, per grain and per contact, by thread count.
-  fluid   a 2D tank of water with 40 disks resting on its floor, stepped with contacts
+  fluid   a 2D tank of water with 25 disks resting on its floor, stepped with contacts
           ('hertz_mindlin', sub-cycled) and without ('none'), interleaved rounds: the
           step time and the sub-steps per step.
 
@@ -95,9 +95,9 @@ def fluid_scene(contacts):
     s = Scene(dim=2, dp=dp, gravity=(0, 0, -9.81), fluid=Fluid(nu=1e-4))
     s.add_fluid(FBox((0, 0, 0), (0.6, 0, 0.15)))
     s.add_wall(Tank((0, 0, 0), (0.6, 0, 0.25)), name="tank")
-    for k in range(40):
+    for k in range(25):
         s.add_grain(Disk(r), material="limestone",
-                    position=(0.015 + k * 0.0145, 0, r * (1 + 1e-4)), name=f"g{k}")
+                    position=(0.015 + k * 0.0225, 0, r * (1 + 1e-4)), name=f"g{k}")
     s.contacts = contacts
     s.t_end = 1.0
     return s

@@ -868,6 +868,51 @@ def predict_velocity(first_row, ng, free, half, vel, angmom, quat, inv_inertia, 
 
 
 @njit(cache=True)
+def drift_predict(first_row, ng, moving, free, h, centre, quat, vel, angmom, omega,
+                  inv_inertia, periodic, lo, hi, mask3, mass, held_force, held_torque,
+                  cforce, ctorque, vel_p, omega_p, ref):
+    """One pass over the grains: drift (as `drift`), the velocities at the drift's end
+    (as `predict_velocity`) and the largest displacement^2 since the candidate list was
+    built (as `max_displacement2`)."""
+    planar = mask3[1] == 0.0
+    zero = np.zeros(3)
+    R = np.empty((3, 3))
+    L = np.empty(3)
+    scratch = np.empty((10, 4))
+    half = 0.5 * h
+    worst = 0.0
+    for g in range(ng):
+        b = first_row + g
+        if moving[b]:
+            for d in range(3):
+                centre[b, d] = wrap_coordinate(centre[b, d] + h * vel[b, d], d, periodic, lo,
+                                               hi)
+            ii = inv_inertia[b]
+            isotropic = (ii[0, 1] == 0.0 and ii[0, 2] == 0.0 and ii[1, 2] == 0.0
+                         and ii[0, 0] == ii[1, 1] and ii[1, 1] == ii[2, 2])
+            if planar or isotropic or not free[b]:
+                _turn(quat[b], omega[b], h)
+            else:
+                rigid.orientation_rk4(quat[b], angmom[b], zero, h, inv_inertia[b], free[b],
+                                      omega[b], quat[b], scratch)
+                rigid._omega_from_angmom(quat[b], inv_inertia[b], angmom[b], omega[b], R)
+        for d in range(3):
+            vel_p[b, d] = vel[b, d]
+            omega_p[b, d] = omega[b, d]
+        if free[b]:
+            for d in range(3):
+                vel_p[b, d] += half * (held_force[b, d] + cforce[b, d]) / mass[b] * mask3[d]
+                L[d] = angmom[b, d] + half * (held_torque[b, d] + ctorque[b, d])
+            rigid._omega_from_angmom(quat[b], inv_inertia[b], L, omega_p[b], R)
+        r2 = 0.0
+        for d in range(3):
+            dd = _min_image(centre[b, d] - ref[g, d], d, periodic, lo, hi)
+            r2 += dd * dd
+        worst = max(worst, r2)
+    return worst
+
+
+@njit(cache=True)
 def _turn(q, omega, h):
     """q <- exp(h omega / 2) q: the exact rotation at a constant angular velocity."""
     w = math.sqrt(omega[0] ** 2 + omega[1] ** 2 + omega[2] ** 2)
@@ -951,17 +996,15 @@ def subcycle(nsub, h, first, free, moving, centre, quat, vel, angmom, omega, inv
     (module docstring); stops early, returning the sub-steps done, when a grain has moved
     half the skin since the candidate list was built (the caller rebuilds it)."""
     ng = radius.size
+    kick(first, ng, free, 0.5 * h, vel, angmom, omega, quat, inv_inertia, mass, held_force,
+         held_torque, cforce, ctorque, mask3)
     for k in range(nsub):
-        kick(first, ng, free, 0.5 * h, vel, angmom, omega, quat, inv_inertia, mass,
-             held_force, held_torque, cforce, ctorque, mask3)
-        drift(first, ng, moving, free, h, centre, quat, vel, angmom, omega, inv_inertia,
-              periodic, lo, hi, mask3[1] == 0.0)
+        moved2 = drift_predict(first, ng, moving, free, h, centre, quat, vel, angmom, omega,
+                               inv_inertia, periodic, lo, hi, mask3, mass, held_force,
+                               held_torque, cforce, ctorque, vel_p, omega_p, ref)
         for w in range(wall_motion.shape[0]):
             for d in range(3):
                 wall_shift[w, d] += h * wall_motion[w, d]
-        predict_velocity(first, ng, free, 0.5 * h, vel, angmom, quat, inv_inertia, mass,
-                         held_force, held_torque, cforce, ctorque, mask3, vel_p, omega_p,
-                         omega)
         if has_levelset:
             rigid.rotations(quat, geo[9])
         wall_contacts(first, centre, vel_p, omega_p, vel, omega, radius, bound, inv_mass,
@@ -975,9 +1018,11 @@ def subcycle(nsub, h, first, free, moving, centre, quat, vel, angmom, omega, inv
                           pair_fn, nthreads)
             add_pairs(first, start, partner, on, pair_force, pair_ti, pair_tj, pair_fn,
                       cforce, ctorque, count, normal_force)
-        kick(first, ng, free, 0.5 * h, vel, angmom, omega, quat, inv_inertia, mass,
-             held_force, held_torque, cforce, ctorque, mask3)
-        if max_displacement2(centre, first, ref, periodic, lo, hi) > half_skin2:
+        # the closing half kick of this sub-step and the opening one of the next, fused
+        last = k == nsub - 1 or moved2 > half_skin2
+        kick(first, ng, free, 0.5 * h if last else h, vel, angmom, omega, quat, inv_inertia,
+             mass, held_force, held_torque, cforce, ctorque, mask3)
+        if last:
             return k + 1
     return nsub
 
@@ -1232,10 +1277,18 @@ def contact_setup(grains, walls, dim, first_row, rolling, steps_per_contact, imp
     # the stiffest (shortest) collision: each grain against its own kind and every wall
     worst, why, peak = math.inf, "", (0.0, 1.0)
     touching = np.flatnonzero(radius > 0)
-    for g in touching:
-        mg = mass[g] if np.isfinite(mass[g]) else 1e300
-        cases = [(props[(gm[g], c)], 0.5 * mg, 0.5 * radius[g], "its like")
-                 for c in set(int(x) for x in gm[touching])]
+    # per material, the free grain of smallest m^2 / R (3D Hertz: t_c ~ (m^2/R)^(1/5)) or
+    # mass (2D: t_c ~ sqrt(m)) has the shortest contacts
+    kinds = sorted(set(int(x) for x in gm[touching]))
+    candidates = []
+    for mat_index in kinds:
+        rows = touching[(gm[touching] == mat_index) & np.isfinite(mass[touching])]
+        if rows.size:
+            key = mass[rows] ** 2 / radius[rows] if dim == 3 else mass[rows]
+            candidates.append(int(rows[np.argmin(key)]))
+    for g in candidates:
+        mg = mass[g]
+        cases = [(props[(gm[g], c)], 0.5 * mg, 0.5 * radius[g], "its like") for c in kinds]
         cases += [(props[(gm[g], mats.index(w["material"]))], mg, radius[g],
                    f"wall '{w['name']}'") for w in walls]
         for pair, mstar, rstar, other in cases:
