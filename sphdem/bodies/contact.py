@@ -21,10 +21,17 @@ the relative velocity of i's surface to j's at the contact point, v = v_n n + v_
 The force -F_n n + F_t acts on i at the middle of the overlap, its opposite on j; torques
 about each centre of mass with minimum-image offsets across periodic axes.
 
-Geometry: disks and spheres analytically, with each other and with walls. Walls are
-planes (a tank is its floor and sides, each a bounded plane: a grain in a corner touches
-two), solid boxes, spheres (disks in 2D) and cylinders, each with its own signed
-distance; a moving wall carries its displacement, a belt its surface velocity.
+Geometry: disks and spheres analytically, with each other and with walls. Other grains
+(polygons, ellipses, ellipsoids, meshes) by level sets (levelset.py; Kawamoto et al.
+2016): the surface nodes of each level-set grain against the partner's signed distance
+(a sphere's, the other's grid in its body frame, or a wall's), the penetrating nodes
+merged into one contact per pair at their depth-weighted normal and point; the overlap
+is the deepest node's, refined by a quadratic fit of the depth over the nodes near it
+(_peak_depth: without it a meshed sphere is up to 13 % low at delta = R/100; with it
+within 0.4 %), and Hertz takes the volume-equivalent radii. Walls are planes (a tank is
+its floor and sides, each a bounded plane: a grain in a corner touches two), solid
+boxes, spheres (disks in 2D) and cylinders, each with its own signed distance; a moving
+wall carries its displacement, a belt its surface velocity. Mesh walls have none yet.
 
 Broad phase: a cell grid of the grains' bounding spheres (cell >= the largest diameter
 plus a skin) gives candidate pairs i < j within b_i + b_j + skin, kept as a Verlet list
@@ -35,10 +42,14 @@ Time stepping (sub-cycling). The corrector of an SPH step restarts the grains fr
 n and integrates them over dt with velocity Verlet (kick-drift-kick) in n_sub equal
 sub-steps of at most the contact time step, recomputing the contacts in each and holding
 the fluid's force and torque of the half step: the fluid step is not dragged down by the
-contact stiffness. Without contacts this is exactly the one-stage corrector of rigid.py.
+contact stiffness. Without contacts the translation is exactly the one-stage corrector
+of rigid.py; the rotation turns at the half-step angular momentum (rigid.py lets it vary
+linearly over the stage), both second order.
 The predictor advances the grains with the total force (fluid + contact) of step n. The
 contact time step is the Hertz contact time of the stiffest pair (smallest, stiffest
-grain) at the largest expected impact speed, divided by `steps_per_contact` (20).
+grain) at the largest expected impact speed, divided by `steps_per_contact` (20). A
+step whose grains can touch nothing within it (gap check) takes one sub-step; a scene
+without fluid steps the grains alone (stepper.py).
 """
 import math
 
@@ -846,34 +857,16 @@ def kick(first_row, ng, free, half, vel, angmom, omega, quat, inv_inertia, mass,
 
 
 @njit(cache=True)
-def predict_velocity(first_row, ng, free, half, vel, angmom, quat, inv_inertia, mass,
-                     held_force, held_torque, cforce, ctorque, mask3, vel_p, omega_p, omega):
-    """The velocities at the end of a drift, V + half (F_held + F_contact)/M with the
-    contact force of the last evaluation: the contact damping and friction act at them
-    (the half-step velocity would lag them by half a sub-step, a first-order error in
-    the restitution). Grains not free keep theirs."""
-    R = np.empty((3, 3))
-    L = np.empty(3)
-    for g in range(ng):
-        b = first_row + g
-        for d in range(3):
-            vel_p[b, d] = vel[b, d]
-            omega_p[b, d] = omega[b, d]
-        if not free[b]:
-            continue
-        for d in range(3):
-            vel_p[b, d] += half * (held_force[b, d] + cforce[b, d]) / mass[b] * mask3[d]
-            L[d] = angmom[b, d] + half * (held_torque[b, d] + ctorque[b, d])
-        rigid._omega_from_angmom(quat[b], inv_inertia[b], L, omega_p[b], R)
-
-
-@njit(cache=True)
 def drift_predict(first_row, ng, moving, free, h, centre, quat, vel, angmom, omega,
                   inv_inertia, periodic, lo, hi, mask3, mass, held_force, held_torque,
                   cforce, ctorque, vel_p, omega_p, ref):
-    """One pass over the grains: drift (as `drift`), the velocities at the drift's end
-    (as `predict_velocity`) and the largest displacement^2 since the candidate list was
-    built (as `max_displacement2`)."""
+    """One pass over the grains: the drift (X += h V; the orientation over h at constant
+    L for free grains or omega for prescribed ones: exactly where omega stays constant,
+    in 2D about y and for isotropic inertia, else by RK4, rigid.py), the velocities at
+    the drift's end V + h/2 (F_held + F_contact)/M with the last contact force (contact
+    damping and friction act at them: the drift velocity would lag by half a sub-step, a
+    first-order error in the restitution), and the largest displacement^2 since the
+    candidate list was built. Grains not free keep their velocities."""
     planar = mask3[1] == 0.0
     zero = np.zeros(3)
     R = np.empty((3, 3))
@@ -929,33 +922,6 @@ def _turn(q, omega, h):
     norm = math.sqrt(q[0] ** 2 + q[1] ** 2 + q[2] ** 2 + q[3] ** 2)
     for d in range(4):
         q[d] /= norm
-
-
-@njit(cache=True)
-def drift(first_row, ng, moving, free, h, centre, quat, vel, angmom, omega, inv_inertia,
-          periodic, lo, hi, planar):
-    """X += h V, orientation over h at constant L (free) or omega (prescribed): exactly
-    where omega is constant over the drift (2D: about y; spheres: isotropic inertia),
-    otherwise by RK4 (rigid.py)."""
-    zero = np.zeros(3)
-    R = np.empty((3, 3))
-    scratch = np.empty((10, 4))
-    for g in range(ng):
-        b = first_row + g
-        if not moving[b]:
-            continue
-        for d in range(3):
-            centre[b, d] = wrap_coordinate(centre[b, d] + h * vel[b, d], d, periodic, lo, hi)
-        ii = inv_inertia[b]
-        isotropic = (ii[0, 1] == 0.0 and ii[0, 2] == 0.0 and ii[1, 2] == 0.0
-                     and ii[0, 0] == ii[1, 1] and ii[1, 1] == ii[2, 2])
-        if planar or isotropic or not free[b]:
-            _turn(quat[b], omega[b], h)
-            continue
-        rigid.orientation_rk4(quat[b], angmom[b], zero, h, inv_inertia[b], free[b],
-                              omega[b], quat[b], scratch)
-        if free[b]:
-            rigid._omega_from_angmom(quat[b], inv_inertia[b], angmom[b], omega[b], R)
 
 
 @njit(cache=True)
