@@ -198,6 +198,11 @@ class Stepper:
         """Call after the state's arrays were replaced (restart): re-sort everything."""
         self._solids_sorted = False
         self.rates_fresh = False
+        contacts = self.bodies.contacts
+        if contacts is not None and "pair_start" not in self.state.bodies:
+            # a checkpoint written before contacts existed: start their state afresh
+            contacts.reset_state()
+            contacts.evaluate(0.0, self.bodies._wall_contact_velocity(self.state.time))
         if self.has_grains:
             self.bodies.place()
 

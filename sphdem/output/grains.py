@@ -62,17 +62,24 @@ class GrainRecorder:
                                    ("; 2D: per unit depth" if self.dim == 2 else ""))
                 h.create_dataset("time", shape=(0,), maxshape=(None,), dtype="f8")
                 h["time"].attrs["units"] = "s"
-                for f, k, unit in self.fields:
-                    d = h.create_dataset(f, shape=(0, len(self.rows), k),
-                                         maxshape=(None, len(self.rows), k), dtype="f8",
-                                         chunks=(64, len(self.rows), k))
-                    d.attrs["units"] = unit + ("/m" if self.dim == 2 and unit.startswith("N") else "")
             n = h["time"].shape[0]
+            self._add_missing(h, n)
             h["time"].resize((n + 1,))
             h["time"][n] = st.time
             for f, _, _ in self.fields:
                 h[f].resize(n + 1, axis=0)
                 h[f][n] = values[f]
+
+    def _add_missing(self, h, n):
+        """Datasets for fields the file lacks (a new file, or one written before contacts
+        existed, continued by a restart): NaN for the n samples it already holds."""
+        for f, k, unit in self.fields:
+            if f in h:
+                continue
+            d = h.create_dataset(f, shape=(n, len(self.rows), k),
+                                 maxshape=(None, len(self.rows), k), dtype="f8",
+                                 chunks=(64, len(self.rows), k), fillvalue=np.nan)
+            d.attrs["units"] = unit + ("/m" if self.dim == 2 and unit.startswith("N") else "")
 
     def truncate(self, t_max):
         """Drop samples after t_max (a restart continues from its checkpoint)."""
@@ -81,6 +88,7 @@ class GrainRecorder:
         with h5py.File(self.path, "a") as h:
             keep = int(np.count_nonzero(h["time"][:] <= t_max * (1 + 1e-12)))
             h["time"].resize((keep,))
+            self._add_missing(h, keep)
             for f, _, _ in self.fields:
                 h[f].resize(keep, axis=0)
 
