@@ -372,6 +372,13 @@ class Stepper:
         self.state.step += 1
         self.last_dt = dt
         self.rates_fresh = False
+        b = self.state.bodies
+        bad = ~(np.isfinite(b["centre"]).all(axis=1) & np.isfinite(b["vel"]).all(axis=1))
+        if bad.any():
+            names = [self.bodies.name(int(r)) for r in np.flatnonzero(bad)[:5]]
+            self._fail(f"non-finite position or velocity of grains {names} (the contact "
+                       f"time step {crit['contact']:.3e} s; a fixed dt_fixed = {p.dt_fixed:g} "
+                       f"s above it is unstable)", "nonfinite_grains", None)
         self._check_walls_in_domain()
         passes = self._pass_seconds() - passes0
         self.timings["integration"] += time.perf_counter() - t0 - passes

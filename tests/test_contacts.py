@@ -428,3 +428,18 @@ def test_packing_settles_before_the_fluid():
     s.add_fluid(FluidBox((0, 0, 0), (0.2, 0, 0.1)))
     params, state, info = build(s)
     assert info["n_fluid"] > 0 and info["n_grains"] == len(r)
+
+
+def test_dry_run_that_blows_up_stops_with_a_diagnosis():
+    """A dry impact stepped far above the contact time step (dt_fixed = 50 contact steps,
+    one sub-step each) goes unstable: the run stops naming the grains, never carrying NaN."""
+    from sphdem.stepper import SimulationUnstable
+    s = _floor_scene(3, (0, 0, -G), velocity=(0, 0, -3.0))
+    st, info = _stepper(s)
+    st.bodies.contacts.dt_contact = 50 * info["contact"]["dt_contact"]   # break it
+    st.p.dt_fixed = st.bodies.contacts.dt_contact
+    with pytest.raises(SimulationUnstable) as exc:
+        for _ in range(2000):
+            st.step()
+    assert exc.value.diagnosis["reason"] in ("nonfinite_grains", "grain_left_domain")
+    assert "grain" in str(exc.value)
