@@ -38,6 +38,42 @@ def run(name, sets):
     return s
 
 
+def resumable_run(runs_dir, name, case_name, sets):
+    """The summary of run `name` (+ 'dir', 'reused', and 'written', 'code', 'load_before'
+    from its run_info.json): read from runs_dir/name when its summary.json exists, else
+    run now on one thread (an unstable run is recorded with its diagnosis), so an
+    interrupted validation script resumes where it stopped."""
+    out = os.path.join(runs_dir, name)
+    path = os.path.join(out, "summary.json")
+    if os.path.exists(path):
+        with open(path) as f:
+            s = json.load(f)
+        print(f"  {name}: kept ({s.get('wall_seconds', float('nan')):.1f} s when run)", flush=True)
+        s["reused"] = True
+    else:
+        os.makedirs(out, exist_ok=True)
+        load = os.getloadavg()[0]
+        t0 = time.perf_counter()
+        try:
+            s, _ = run_case(case(case_name), dict(sets), out=out, progress=False, threads=1)
+        except SimulationUnstable as exc:
+            s = {"status": "unstable", "diagnosis": exc.diagnosis,
+                 "wall_seconds": time.perf_counter() - t0}
+        s["written"] = time.strftime("%Y-%m-%d %H:%M")
+        s["code"] = code_version()
+        s["load_before"] = load
+        with open(os.path.join(out, "run_info.json"), "w") as f:
+            json.dump({k: s.get(k) for k in ("written", "code", "load_before")}, f)
+        print(f"  {name}: {s['status']} in {s['wall_seconds']:.1f} s", flush=True)
+        s["reused"] = False
+    info = os.path.join(out, "run_info.json")
+    if os.path.exists(info):
+        with open(info) as f:
+            s.update(json.load(f))
+    s["dir"] = out
+    return s
+
+
 def table(headers, rows):
     out = ["| " + " | ".join(headers) + " |", "|" + "---|" * len(headers)]
     for r in rows:

@@ -18,16 +18,12 @@ is read, not rerun (resumable). --quick: sections 1 and 2 only.
     python validation/contacts.py [--quick]
 """
 import argparse
-import json
 import math
 import os
-import time
 
 import numpy as np
 
-from common import ROOT, case, code_version, plt, savefig, table, write_section
-from sphdem.run import run_case
-from sphdem.stepper import SimulationUnstable
+from common import ROOT, code_version, plt, resumable_run, savefig, table, write_section
 
 RUNS_DIR = os.path.join(ROOT, "validation", "runs", "contacts")
 MATERIALS = ("limestone", "steel", "glass", "pvc")
@@ -36,26 +32,7 @@ ROLLING = (0.0, 0.05, 0.1, 0.2)
 
 
 def get(name, case_name, sets):
-    out = os.path.join(RUNS_DIR, name)
-    path = os.path.join(out, "summary.json")
-    if os.path.exists(path):
-        with open(path) as f:
-            s = json.load(f)
-        s["reused"] = True
-        print(f"  {name}: kept", flush=True)
-    else:
-        os.makedirs(out, exist_ok=True)
-        t0 = time.perf_counter()
-        try:
-            s, _ = run_case(case(case_name), dict(sets), out=out, progress=False, threads=1)
-        except SimulationUnstable as exc:
-            s = {"status": "unstable", "diagnosis": exc.diagnosis,
-                 "wall_seconds": time.perf_counter() - t0}
-        s["code"] = code_version()
-        with open(os.path.join(out, "run_info.json"), "w") as f:
-            json.dump({"code": s["code"], "written": time.strftime("%Y-%m-%d %H:%M")}, f)
-        print(f"  {name}: {s['status']} in {s['wall_seconds']:.1f} s", flush=True)
-    return s
+    return resumable_run(RUNS_DIR, name, case_name, sets)
 
 
 def impacts():
@@ -93,7 +70,7 @@ def impacts():
 
 
 def oblique():
-    rows, data, xs, ys, ws = [], {}, [], [], []
+    rows, data, xs, ys = [], {}, [], []
     for angle in ANGLES:
         name = f"oblique_{angle}"
         s = get(name, "grain_impact", {"dim": 3, "partner": "wall", "angle": float(angle)})

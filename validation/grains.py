@@ -16,7 +16,6 @@ script resumes where it stopped. --quick: the coarsest resolution of each sectio
     python validation/grains.py [--quick]
 """
 import argparse
-import json
 import math
 import os
 import platform
@@ -25,9 +24,7 @@ import time
 import h5py
 import numpy as np
 
-from common import REPORT, ROOT, code_version, case, plt, savefig, table, write_section
-from sphdem.run import run_case
-from sphdem.stepper import SimulationUnstable
+from common import REPORT, ROOT, plt, resumable_run, savefig, table, write_section
 
 RUNS_DIR = os.path.join(ROOT, "validation", "runs", "grains")
 ASPECT = 2.0
@@ -62,37 +59,9 @@ RUNS = {
 
 
 def get(name):
-    """The run's summary (+ 'dir', 'reused'): read from its folder, else run now."""
+    """The run's summary (common.resumable_run under RUNS_DIR)."""
     section, case_name, sets, _, _ = RUNS[name]
-    out = os.path.join(RUNS_DIR, name)
-    path = os.path.join(out, "summary.json")
-    if os.path.exists(path):
-        with open(path) as f:
-            s = json.load(f)
-        print(f"  {name}: kept ({s.get('wall_seconds', float('nan')):.1f} s when run)", flush=True)
-        s["reused"] = True
-    else:
-        os.makedirs(out, exist_ok=True)
-        load = os.getloadavg()[0]
-        t0 = time.perf_counter()
-        try:
-            s, _ = run_case(case(case_name), dict(sets), out=out, progress=False, threads=1)
-        except SimulationUnstable as exc:
-            s = {"status": "unstable", "diagnosis": exc.diagnosis,
-                 "wall_seconds": time.perf_counter() - t0}
-        s["written"] = time.strftime("%Y-%m-%d %H:%M")
-        s["code"] = code_version()
-        s["load_before"] = load
-        with open(os.path.join(out, "run_info.json"), "w") as f:
-            json.dump({k: s.get(k) for k in ("written", "code", "load_before")}, f)
-        print(f"  {name}: {s['status']} in {s['wall_seconds']:.1f} s", flush=True)
-        s["reused"] = False
-    info = os.path.join(out, "run_info.json")
-    if os.path.exists(info):
-        with open(info) as f:
-            s.update(json.load(f))
-    s["dir"] = out
-    return s
+    return resumable_run(RUNS_DIR, name, case_name, sets)
 
 
 def series(s, grain):
