@@ -97,7 +97,7 @@ class Grain:
 @dataclass
 class Probe:
     name: str
-    kind: str                  # "point", "line", "front", "surface"
+    kind: str                  # "point", "line", "layers", "momentum", "front", "surface"
     points: np.ndarray | None = None
     axis: int = 0
     options: dict = field(default_factory=dict)
@@ -324,6 +324,11 @@ class Scene:
         values, no kernel: unbiased next to walls), a time series."""
         self.probes.append(Probe(name, "layers", axis=AXES[axis],
                                  options={"lo": float(lo), "hi": float(hi), "n": int(n)}))
+
+    def add_momentum_probe(self, name):
+        """Momentum of the fluid and of the free grains, and the mixture's mean velocity
+        (total momentum / total mass; a channel's flux per unit section), a time series."""
+        self.probes.append(Probe(name, "momentum"))
 
     def add_front_tracker(self, name, axis="x", below=None):
         """Largest coordinate along `axis` of the fluid (optionally of fluid below height

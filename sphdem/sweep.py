@@ -11,6 +11,8 @@ summary.json). A run that fails (bad input, unstable, evaluate() raising) is a r
 status and message and does not stop the others; re-running the sweep skips runs whose
 summary.json says completed. Without --scheduler the runs go to a LocalCluster on this
 machine (processes, one per worker; --workers defaults to the cores / threads per run).
+A run that was interrupted (its folder holds a checkpoint but no summary.json)
+continues from its last checkpoint.
 """
 import csv
 import itertools
@@ -50,9 +52,16 @@ def run_one(case_path, sets, out, threads):
     from .stepper import SimulationUnstable
     numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
     row = {"message": ""}
+    # an interrupted run (its folder has a checkpoint and no summary) continues
+    # from its last checkpoint: a long sweep can be spread over several sessions
+    interrupted = (os.path.exists(os.path.join(out, "checkpoint.h5"))
+                   and not os.path.exists(os.path.join(out, "summary.json")))
+    restart = out if interrupted else None
     try:
         summary, sim = run_case(load_case(case_path), sets, out=out, progress=False,
-                                threads=threads)
+                                threads=threads, restart=restart)
+        if restart:
+            row["message"] = "resumed from its checkpoint"
         figures = {k: summary[k] for k in sim.figures_of_merit}
     except (SceneError, SimulationUnstable, EvaluateFailed) as exc:
         path = os.path.join(out, "summary.json")

@@ -40,3 +40,20 @@ def test_sweep_runs_gathers_reports_failures_and_resumes(tmp_path):
     # the CLI exits 3 when a run failed, and names it
     assert main(["sweep", CASE, "--set", "n_depth=8", "--set", "t_end=0.05", "--set",
                  "wall=nonsense", "--out", out, "--quiet"]) == 3
+
+
+def test_sweep_continues_an_interrupted_run_from_its_checkpoint(tmp_path):
+    """A run cut off mid-way (checkpoint, no summary) is continued, not restarted: the
+    resumed run reaches t_end and agrees with an uninterrupted one."""
+    out = str(tmp_path / "sw")
+    whole = sweep(CASE, ["n_depth=8", "t_end=0.05"], str(tmp_path / "whole"), workers=1,
+                  progress=False)[0]
+    # the same run stopped at half time: its folder keeps the checkpoint, loses the summary
+    sweep(CASE, ["n_depth=8", "t_end=0.025"], out, workers=1, progress=False)
+    os.remove(os.path.join(out, "run", "summary.json"))
+    row = sweep(CASE, ["n_depth=8", "t_end=0.05"], out, workers=1, progress=False)[0]
+    assert row["status"] == "completed" and row["message"] == "resumed from its checkpoint"
+    # the step count went on from the checkpoint's to the whole run's
+    assert abs(row["n_steps"] - whole["n_steps"]) <= 2
+    # the hydrostatic pressure figure of the continued run matches the uninterrupted one
+    assert abs(row["pressure_bottom_rel_error"] - whole["pressure_bottom_rel_error"]) < 1e-3

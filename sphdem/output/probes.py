@@ -6,6 +6,8 @@
 * front: largest coordinate of the fluid along an axis (optionally below a height);
 * surface: free-surface height, the largest z of the fluid within a strip around x;
 * layers: mean fluid particle velocity in slabs along an axis (for channel profiles);
+* momentum: the momentum of the fluid and of the free grains, and the mixture's mean
+  velocity (their sum over the total mass: the flux of a channel over its section);
 * wall forces: the force of the fluid on each wall (always recorded).
 """
 import csv
@@ -106,7 +108,30 @@ class ProbeSet:
             for i in range(pr.options["n"]):
                 cols += [f"u{ax}_{i}" for ax in self.axis_names]
             return cols
+        if pr.kind == "momentum":
+            return (["t"] + [f"fluid_p{ax}" for ax in self.axis_names]
+                    + [f"grains_p{ax}" for ax in self.axis_names]
+                    + [f"mixture_u{ax}" for ax in self.axis_names])
         return ["t", "value"]
+
+    def _momentum_row(self, fluid):
+        st = self.stepper.state
+        a = st.arrays
+        m = a["mass"][fluid]
+        p_fluid = (m[:, None] * a["vel"][fluid]).sum(axis=0)
+        mass = float(m.sum())
+        p_grains = np.zeros(self.dim)
+        b = st.bodies
+        if "free" in b and len(b["free"]):
+            rows = (b["rigid"] > 0) & (b["free"] > 0)
+            mb = b["mass"][rows]
+            vel = b["vel"][rows]
+            if vel.shape[1] != self.dim:          # the body table keeps 3-vectors in 2D
+                vel = vel[:, [0, 2]]
+            p_grains = (mb[:, None] * vel).sum(axis=0)
+            mass += float(mb.sum())
+        return (p_fluid.tolist() + p_grains.tolist()
+                + ((p_fluid + p_grains) / mass).tolist())
 
     def sample(self):
         st = self.stepper.state
@@ -132,6 +157,8 @@ class ProbeSet:
                 with np.errstate(invalid="ignore", divide="ignore"):
                     means = means / cnt[:, None]
                 row += means.reshape(-1).tolist()
+            elif pr.kind == "momentum":
+                row = [t] + self._momentum_row(fluid)
             elif pr.kind == "front":
                 col = self.column(pr.axis)
                 sel = fluid

@@ -1,0 +1,242 @@
+"""Effective viscosity of a 2D disk suspension against Krieger-Dougherty (issue 10 part 2):
+writes validation/report/suspension.{md,json} and validation/report/suspension_*.png.
+
+Runs `cases/suspension_poiseuille_2d.py` as sweeps (`sphdem.sweep`, dask LocalCluster, one
+thread per run) into validation/runs/suspension/<level>/: a run whose summary says
+completed is read, an interrupted one continues from its checkpoint, so the report can be
+built over several sessions. Levels:
+
+* d8: D = 8 dp, phi = 0.1 ... 0.5 x seeds 1, 2, 3, and the pure fluid (phi = 0);
+* d16: D = 16 dp, phi = 0.2, 0.4, seed 1, and the pure fluid (16 x the cost of d8).
+
+The report: mu_r per phi (mean and spread over seeds, and each run's spread in time)
+against Krieger & Dougherty (1959) with phi_m = 0.82 and with phi_m fitted, and Einstein's
+1 + 2 phi; mu_r also normalised by the SPH pure-fluid run of the same resolution; the error
+against phi and against the gaps under 2h (where lubrication is not resolved); the mixture
+velocity over time (stationarity, as the paper's Fig. S4); error against cost.
+
+    python validation/suspension.py [--levels d8,d16] [--workers 2] [--report-only]
+"""
+import argparse
+import json
+import math
+import os
+
+import numpy as np
+
+from common import ROOT, code_version, plt, savefig, table, write_section
+
+CASE = os.path.join(ROOT, "cases", "suspension_poiseuille_2d.py")
+RUNS_DIR = os.path.join(ROOT, "validation", "runs", "suspension")
+LEVELS = {
+    "d8": {"n_diameter": 8, "phi": (0.1, 0.2, 0.3, 0.4, 0.5), "seed": (1, 2, 3)},
+    "d16": {"n_diameter": 16, "phi": (0.2, 0.4), "seed": (1,)},
+}
+PHI_M = 0.82
+FIT_UP_TO = 0.4        # the targets (and the fit) stop at phi = 0.4
+
+
+def krieger_dougherty(phi, phi_m):
+    return (1.0 - np.asarray(phi, float) / phi_m) ** (-2.0 * phi_m)
+
+
+def run_level(level, workers):
+    from sphdem.sweep import sweep
+    spec = LEVELS[level]
+    fixed = [f"n_diameter={spec['n_diameter']}"]
+    sweep(CASE, [f"phi={','.join(map(str, spec['phi']))}",
+                 f"seed={','.join(map(str, spec['seed']))}"] + fixed,
+          os.path.join(RUNS_DIR, level), workers=workers, progress=True)
+    sweep(CASE, ["phi=0"] + fixed, os.path.join(RUNS_DIR, f"{level}_pure"), workers=1,
+          progress=False)
+
+
+def load(level):
+    """The completed runs of a level: {'pure': summary or None, 'runs': [summary, ...]}."""
+    def read(folder):
+        out = []
+        if not os.path.isdir(folder):
+            return out
+        for name in sorted(os.listdir(folder)):
+            path = os.path.join(folder, name, "summary.json")
+            if os.path.exists(path):
+                s = json.load(open(path))
+                if s.get("status") == "completed":
+                    s["dir"] = os.path.join(folder, name)
+                    out.append(s)
+        return out
+    pure = read(os.path.join(RUNS_DIR, f"{level}_pure"))
+    return {"pure": pure[0] if pure else None, "runs": read(os.path.join(RUNS_DIR, level))}
+
+
+def fit_phi_m(phi, mu):
+    """phi_m of Krieger-Dougherty ([eta] = 2) by least squares on log mu_r."""
+    from scipy.optimize import minimize_scalar
+    phi, mu = np.asarray(phi), np.asarray(mu)
+    cost = lambda m: float(((np.log(krieger_dougherty(phi, m)) - np.log(mu)) ** 2).sum())
+    return float(minimize_scalar(cost, bounds=(max(phi) + 0.02, 2.0), method="bounded").x)
+
+
+def by_phi(runs, key):
+    groups = {}
+    for s in runs:
+        groups.setdefault(round(s["params"]["phi"], 6), []).append(s[key])
+    return {k: np.array(v, float) for k, v in sorted(groups.items())}
+
+
+def level_section(level, data):
+    runs, pure = data["runs"], data["pure"]
+    if not runs:
+        return f"### {level}: no completed runs yet\n", {}
+    u_pure_sph = pure["mean_velocity"] if pure else None
+    for s in runs:
+        s["mu_r_sph"] = u_pure_sph / s["mean_velocity"] if u_pure_sph else float("nan")
+    mu = by_phi(runs, "mu_r")
+    mu_sph = by_phi(runs, "mu_r_sph")
+    placed = by_phi(runs, "phi_placed")
+    fit_sel = [s for s in runs if s["phi_placed"] <= FIT_UP_TO + 0.01]
+    phi_m_fit = (fit_phi_m([s["phi_placed"] for s in fit_sel], [s["mu_r"] for s in fit_sel])
+                 if len({round(s["phi_placed"], 3) for s in fit_sel}) >= 2 else float("nan"))
+    rows, out = [], {"phi_m_fit": phi_m_fit, "by_phi": {}}
+    for phi in mu:
+        ph = float(placed[phi].mean())
+        kd = float(krieger_dougherty(ph, PHI_M))
+        runs_phi = [s for s in runs if round(s["params"]["phi"], 6) == phi]
+        err = (mu[phi].mean() - kd) / kd
+        row = {
+            "phi_placed": ph, "seeds": len(mu[phi]), "n_grains": runs_phi[0]["n_grains"],
+            "mu_r": float(mu[phi].mean()), "mu_r_seed_std": float(mu[phi].std()),
+            "mu_r_time_spread": float(np.mean([s["mu_r_spread"] for s in runs_phi])),
+            "mu_r_sph_pure": float(mu_sph[phi].mean()),
+            "mu_r_umax": float(np.mean([s["mu_r_umax"] for s in runs_phi])),
+            "kd": kd, "kd_rel_error": float(err),
+            "kd_fit": float(krieger_dougherty(ph, phi_m_fit)) if math.isfinite(phi_m_fit) else None,
+            "einstein": 1.0 + 2.0 * ph,
+            "unresolved_gap_fraction": float(np.mean([s["unresolved_gap_fraction"] for s in runs_phi])),
+            "gap_over_dp_mean": float(np.mean([s["gap_over_dp_mean"] for s in runs_phi])),
+            "window_drift_rel": float(np.max([s["window_drift_rel"] for s in runs_phi])),
+            "strain": float(np.mean([s["strain"] for s in runs_phi])),
+            "wall_seconds": float(np.mean([s["wall_seconds"] for s in runs_phi])),
+            "n_particles": runs_phi[0]["n_particles"],
+        }
+        out["by_phi"][phi] = row
+        rows.append([f"{ph:.3f}", row["seeds"], row["n_grains"],
+                     f"{row['mu_r']:.3f} ± {row['mu_r_seed_std']:.3f}",
+                     f"{row['mu_r_time_spread']:.3f}", f"{row['mu_r_sph_pure']:.3f}",
+                     f"{row['mu_r_umax']:.3f}", f"{kd:.3f}", f"{100 * err:+.1f} %",
+                     f"{row['einstein']:.3f}", f"{row['unresolved_gap_fraction']:.2f}",
+                     f"{row['gap_over_dp_mean']:.2f}", f"{row['strain']:.2f}",
+                     f"{100 * row['window_drift_rel']:.1f} %", f"{row['wall_seconds']:.0f}"])
+    n = LEVELS[level]["n_diameter"]
+    md = [f"### D = {n} dp ({level})\n",
+          f"Pure fluid (phi = 0): U / U0 = "
+          + (f"{pure['mean_velocity'] / pure['mean_velocity_pure']:.4f} (SPH against plane "
+             f"Poiseuille; {pure['n_particles']} particles, {pure['wall_seconds']:.0f} s)"
+             if pure else "not run yet") + ".\n",
+          f"Krieger-Dougherty with phi_m fitted to the runs up to phi = {FIT_UP_TO}: "
+          f"phi_m = {phi_m_fit:.3f} (against {PHI_M} for random close packing of disks).\n",
+          table(["phi", "seeds", "grains", "mu_r (mean ± std over seeds)", "spread in time",
+                 "mu_r / SPH pure", "mu_r from u_max", "KD (0.82)", "vs KD", "Einstein",
+                 "gaps < 2h", "mean gap / dp", "strain", "drift", "wall s / run"], rows)]
+    return "\n".join(md), out
+
+
+def plots(levels):
+    fig, ax = plt.subplots(1, 3, figsize=(15, 4.4))
+    phi = np.linspace(0, 0.55, 100)
+    ax[0].plot(phi, krieger_dougherty(phi, PHI_M), "k-", label=f"Krieger-Dougherty, phi_m = {PHI_M}")
+    ax[0].plot(phi, 1 + 2 * phi, "k:", label="Einstein 1 + 2 phi")
+    marks = {"d8": "o", "d16": "s"}
+    for level, (data, stats) in levels.items():
+        if not data["runs"]:
+            continue
+        m = marks.get(level, "^")
+        ph = [s["phi_placed"] for s in data["runs"]]
+        mu = [s["mu_r"] for s in data["runs"]]
+        ax[0].plot(ph, mu, m, mfc="none", alpha=0.6, label=f"{level}: each seed")
+        rows = stats["by_phi"].values()
+        ax[0].errorbar([r["phi_placed"] for r in rows], [r["mu_r"] for r in rows],
+                       yerr=[r["mu_r_seed_std"] for r in rows], fmt=m + "-", capsize=3,
+                       label=f"{level}: mean ± std")
+        if math.isfinite(stats["phi_m_fit"]):
+            ax[0].plot(phi, krieger_dougherty(np.minimum(phi, 0.99 * stats["phi_m_fit"]),
+                                              stats["phi_m_fit"]), "--", lw=0.8,
+                       label=f"KD fit to {level}: phi_m = {stats['phi_m_fit']:.3f}")
+        err = [100 * r["kd_rel_error"] for r in rows]
+        gaps = [r["unresolved_gap_fraction"] for r in rows]
+        sc = ax[1].scatter([r["phi_placed"] for r in rows], err, c=gaps, marker=m,
+                           cmap="viridis", vmin=0, vmax=1, s=50, label=level)
+        ax[2].scatter([s["wall_seconds"] for s in data["runs"]],
+                      [100 * abs(s["kd_rel_error"]) for s in data["runs"]], marker=m, label=level)
+    ax[0].set(xlabel="area fraction phi", ylabel="relative viscosity mu_r", ylim=(0.9, None))
+    ax[0].legend(fontsize=7)
+    ax[1].axhspan(-10, 10, color="0.9")
+    ax[1].axvline(FIT_UP_TO, color="0.6", lw=0.8)
+    ax[1].set(xlabel="area fraction phi", ylabel="mu_r vs Krieger-Dougherty (%)",
+              title="failure map (colour: share of near gaps < 2h)")
+    if levels and any(d["runs"] for d, _ in levels.values()):
+        fig.colorbar(sc, ax=ax[1])
+    ax[2].set(xscale="log", xlabel="wall seconds per run (one thread)",
+              ylabel="|mu_r - KD| / KD (%)", title="accuracy against cost")
+    ax[2].legend(fontsize=8)
+    name = savefig(fig, "suspension_viscosity.png")
+    # stationarity: the mixture's mean velocity over time, seed 1 of each phi (Fig. S4)
+    fig, ax = plt.subplots(figsize=(7, 4.2))
+    for level, (data, _) in levels.items():
+        for s in data["runs"] + ([data["pure"]] if data["pure"] else []):
+            if s["params"]["seed"] != 1 and s["params"]["phi"] > 0:
+                continue
+            path = os.path.join(s["dir"], "probes", "mixture.csv")
+            if not os.path.exists(path):
+                continue
+            a = np.genfromtxt(path, delimiter=",", names=True)
+            p = s["params"]
+            W = p["W_over_D"] * p["D"]
+            ax.plot(a["t"] * p["nu"] / W ** 2, a["mixture_ux"] / s["mean_velocity_pure"],
+                    "-" if level == "d8" else "--", lw=1,
+                    label=f"{level} phi = {s['phi_placed']:.2f}")
+    ax.set(xlabel="t nu / W^2", ylabel="U / U0 (mixture flux / pure fluid's)",
+           title="stationarity (seed 1); averaged over the second half")
+    ax.legend(fontsize=7, ncol=2)
+    return name, savefig(fig, "suspension_stationarity.png")
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--levels", default="d8,d16")
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--report-only", action="store_true")
+    args = ap.parse_args()
+    levels = [lv for lv in args.levels.split(",") if lv]
+    if not args.report_only:
+        for level in levels:
+            run_level(level, args.workers)
+    sections, stats = [], {}
+    for level in LEVELS:
+        data = load(level)
+        md, st = level_section(level, data)
+        sections.append(md)
+        stats[level] = (data, st)
+    figs = plots(stats)
+    head = [
+        "# Suspension viscosity (2D disks, Krieger-Dougherty)\n",
+        f"`python validation/suspension.py` (code {code_version()}); "
+        "`cases/suspension_poiseuille_2d.py` as `sphdem sweep` runs in "
+        "validation/runs/suspension/. A periodic channel W = 10 D wide and as long, "
+        "driven by a body force, Re = 0.8 for the pure fluid; neutrally buoyant limestone "
+        "disks (friction 0.35, stiffness x 0.01), random packing; averaged over "
+        "t nu / W^2 = 0.5-1.0. mu_r = U0 / U with U the mixture's mean velocity (flux) "
+        "and U0 = f W^2 / (12 nu); 'mu_r / SPH pure' divides by the SPH pure-fluid run "
+        "instead. Target (issue 10): within 10 % of Krieger-Dougherty up to phi = 0.4.\n",
+        "'gaps < 2h': share of the near-neighbour surface gaps (grain-grain and "
+        "grain-wall, those under D) narrower than 2h over the averaging window: there "
+        "the fluid between the surfaces is not resolved, lubrication is missing and only "
+        "contacts act. 'strain': the mean shear strain of the run (2 u_max t / W), "
+        "'drift': the change of U between the two halves of the window.\n",
+    ]
+    body = "\n".join(head + sections + [f"![mu_r]({figs[0]})\n", f"![stationarity]({figs[1]})\n"])
+    write_section("suspension", body, {lv: st for lv, (_, st) in stats.items()})
+
+
+if __name__ == "__main__":
+    main()
