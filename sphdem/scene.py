@@ -97,7 +97,7 @@ class Grain:
 @dataclass
 class Probe:
     name: str
-    kind: str                  # "point", "line", "layers", "momentum", "front", "surface"
+    kind: str                  # "point", "line", "layers", "columns", "momentum", ...
     points: np.ndarray | None = None
     axis: int = 0
     options: dict = field(default_factory=dict)
@@ -323,6 +323,13 @@ class Scene:
         """Mean fluid velocity in each of n slabs between lo and hi along `axis` (particle
         values, no kernel: unbiased next to walls), a time series."""
         self.probes.append(Probe(name, "layers", axis=AXES[axis],
+                                 options={"lo": float(lo), "hi": float(hi), "n": int(n)}))
+
+    def add_column_probe(self, name, lo, hi, n):
+        """Top of the fluid (largest z + dp/2) in n columns between lo and hi along x,
+        positions wrapped into [lo, hi): the depth profile of a periodic channel (z normal
+        to the bed), a time series; NaN for an empty column."""
+        self.probes.append(Probe(name, "columns", axis=0,
                                  options={"lo": float(lo), "hi": float(hi), "n": int(n)}))
 
     def add_momentum_probe(self, name):

@@ -6,6 +6,8 @@
 * front: largest coordinate of the fluid along an axis (optionally below a height);
 * surface: free-surface height, the largest z of the fluid within a strip around x;
 * layers: mean fluid particle velocity in slabs along an axis (for channel profiles);
+* columns: the top of the fluid (largest z of a particle + dp/2) in n columns between lo
+  and hi along x, positions wrapped into [lo, hi) (a periodic channel's depth profile);
 * momentum: the momentum of the fluid and of the free grains, and the mixture's mean
   velocity (their sum over the total mass: the flux of a channel over its section);
 * wall forces: the force of the fluid on each wall (always recorded).
@@ -108,11 +110,22 @@ class ProbeSet:
             for i in range(pr.options["n"]):
                 cols += [f"u{ax}_{i}" for ax in self.axis_names]
             return cols
+        if pr.kind == "columns":
+            return ["t"] + [f"top_{i}" for i in range(pr.options["n"])]
         if pr.kind == "momentum":
             return (["t"] + [f"fluid_p{ax}" for ax in self.axis_names]
                     + [f"grains_p{ax}" for ax in self.axis_names]
                     + [f"mixture_u{ax}" for ax in self.axis_names])
         return ["t", "value"]
+
+    def _column_tops(self, o, pos):
+        lo, hi, n = o["lo"], o["hi"], o["n"]
+        x = lo + np.mod(pos[:, 0] - lo, hi - lo)
+        idx = np.minimum((x - lo) / (hi - lo) * n, n - 1).astype(int)
+        top = np.full(n, -np.inf)
+        np.maximum.at(top, idx, pos[:, -1])
+        top = np.where(np.isfinite(top), top + 0.5 * self.stepper.p.dp, np.nan)
+        return top.tolist()
 
     def _momentum_row(self, fluid):
         st = self.stepper.state
@@ -159,6 +172,8 @@ class ProbeSet:
                 row += means.reshape(-1).tolist()
             elif pr.kind == "momentum":
                 row = [t] + self._momentum_row(fluid)
+            elif pr.kind == "columns":
+                row = [t] + self._column_tops(pr.options, a["pos"][fluid])
             elif pr.kind == "front":
                 col = self.column(pr.axis)
                 sel = fluid

@@ -1,0 +1,32 @@
+"""Short version of the suspension viscosity (cases/suspension_poiseuille_2d.py): disks
+6 dp across (the validation uses 8 and 16), a channel 5 diameters wide (the validation:
+10), to t nu / W^2 = 0.8, averaged over its second half.
+
+Measured here: the pure fluid flows at 1/0.993 of plane Poiseuille's flux; at phi = 0.31
+(10 disks) mu_r = 1.62, below Krieger-Dougherty's 2.21 and at Einstein's 1.63: the channel
+is narrow (the disks cannot reach the walls, where the shear is highest) and 48 % of the
+near gaps are under 2h, where lubrication is not resolved (the validation report
+shows how that error grows with phi)."""
+import pytest
+
+COARSE = {"n_diameter": 6, "W_over_D": 5.0, "t_visc": 0.8, "average": 0.5}
+
+
+@pytest.mark.slow
+def test_pure_channel_flux_is_poiseuille(case, run_case):
+    summary, _ = run_case(case("suspension_poiseuille_2d"), dict(COARSE, phi=0.0, L_over_W=0.5))
+    # mu_r = U0 / U: the SPH pure fluid's flux against f W^2 / (12 nu), 2 %
+    assert abs(summary["mu_r"] - 1.0) < 0.02
+    assert summary["window_drift_rel"] < 0.01
+
+
+@pytest.mark.slow
+def test_disks_raise_the_viscosity_between_einstein_and_krieger_dougherty(case, run_case):
+    summary, _ = run_case(case("suspension_poiseuille_2d"), dict(COARSE, phi=0.3, seed=1))
+    assert summary["n_grains"] == 10
+    # looser than the validation's 10 %: above 0.85 x Einstein's dilute value (no grain
+    # coupling would give 1) and not above Krieger-Dougherty by more than 10 %
+    assert 0.85 * summary["mu_r_einstein"] < summary["mu_r"] < 1.1 * summary["mu_r_kd"]
+    assert summary["window_drift_rel"] < 0.05
+    # the failure the report maps: gaps under 2h exist at this fraction
+    assert 0.0 < summary["unresolved_gap_fraction"] < 1.0

@@ -1,0 +1,136 @@
+"""2D debris-flow surges with polydisperse boulders (issue 10 part 3): writes
+validation/report/debris.{md,json} and validation/report/debris_*.png.
+
+Runs `cases/debris_surge_2d.py` (a 2 m slug of a viscous matrix, nu = 0.18 m^2/s, on a
+10 degree periodic slope 20 m long, limestone boulders 0.4-0.9 m) as a `sphdem sweep` over
+the boulder fraction phi = 0, 0.2, 0.4, 0.5 into validation/runs/debris/ (completed runs
+are read, interrupted ones continue from their checkpoint). Reports, per phi: the front
+velocity, flow height and Froude number with their mean and spread over the stationary
+window (t = 20-40 s), h_max over its window mean (the paper's Fig. S5), where the boulders
+go, and a space-time diagram of the depth; against the Froude numbers of the Real torrent's
+surges (Lapillonne et al. 2023: near 1; a 1.8 m front at about 3 m/s, Fr ~ 0.7).
+
+    python validation/debris.py [--phi 0,0.2,0.4,0.5] [--workers 2] [--report-only]
+"""
+import argparse
+import json
+import os
+
+import numpy as np
+
+from common import ROOT, code_version, plt, savefig, table, write_section
+
+CASE = os.path.join(ROOT, "cases", "debris_surge_2d.py")
+RUNS_DIR = os.path.join(ROOT, "validation", "runs", "debris")
+FIELD = {"near": 1.0, "front_1.8m": 0.7}    # Lapillonne et al. (2023), Real torrent
+
+
+def load():
+    runs = []
+    if not os.path.isdir(RUNS_DIR):
+        return runs
+    for name in sorted(os.listdir(RUNS_DIR)):
+        path = os.path.join(RUNS_DIR, name, "summary.json")
+        if os.path.exists(path):
+            s = json.load(open(path))
+            if s.get("status") == "completed":
+                s["dir"] = os.path.join(RUNS_DIR, name)
+                runs.append(s)
+    return sorted(runs, key=lambda s: s["params"]["phi"])
+
+
+def depth_map(s):
+    """(t, x, depth) from the run's columns probe (fluid tops only)."""
+    a = np.genfromtxt(os.path.join(s["dir"], "probes", "columns.csv"), delimiter=",", names=True)
+    cols = [c for c in a.dtype.names if c.startswith("top_")]
+    d = np.nan_to_num(np.stack([a[c] for c in cols], axis=1))
+    L = s["params"]["L_over_h0"] * s["params"]["h0"]
+    return a["t"], (np.arange(len(cols)) + 0.5) * L / len(cols), d
+
+
+def figures(runs):
+    fig, ax = plt.subplots(1, 2, figsize=(12, 4.2))
+    for s in runs:
+        t = np.array(s["series_t"])
+        lab = f"phi = {s['params']['phi']:.1f}"
+        ax[0].plot(t, s["series_froude"], lw=0.8, label=lab)
+        h = np.array(s["series_flow_height"])
+        ax[1].plot(t, h / s["flow_height"], lw=0.8, label=lab)
+    for v, txt in ((FIELD["near"], "Real torrent, Fr ~ 1"), (FIELD["front_1.8m"], "1.8 m front, Fr ~ 0.7")):
+        ax[0].axhline(v, color="k", ls=":", lw=0.8)
+        ax[0].text(0.5, v, txt, fontsize=7, va="bottom")
+    if runs:
+        t_avg = runs[0]["params"]["t_avg"]
+        for a in ax:
+            a.axvspan(t_avg, runs[0]["params"]["t_end"], color="0.93")
+    ax[0].set(xlabel="t (s)", ylabel="Fr = U_f / sqrt(g h cos theta)", ylim=(0, 3),
+              title="Froude number of the surge front")
+    ax[1].set(xlabel="t (s)", ylabel="h_max / mean over the window",
+              title="normalised maximal flow height (Fig. S5)", ylim=(0, 2))
+    ax[0].legend(fontsize=8)
+    ax[1].legend(fontsize=8)
+    first = savefig(fig, "debris_froude.png")
+    fig, axes = plt.subplots(1, max(len(runs), 1), figsize=(3.6 * max(len(runs), 1), 4.2),
+                             squeeze=False)
+    for a, s in zip(axes[0], runs):
+        t, x, d = depth_map(s)
+        im = a.pcolormesh(x, t, d, shading="auto", vmin=0, vmax=1.5 * s["params"]["h0"])
+        a.set(xlabel="x (m)", ylabel="t (s)", title=f"depth, phi = {s['params']['phi']:.1f}")
+    if runs:
+        fig.colorbar(im, ax=axes[0].tolist(), label="fluid depth (m)")
+    second = savefig(fig, "debris_depth_map.png")
+    return first, second
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--phi", default="0,0.2,0.4,0.5")
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--report-only", action="store_true")
+    ap.add_argument("--set", action="append", default=[], help="extra case overrides")
+    args = ap.parse_args()
+    if not args.report_only:
+        from sphdem.sweep import sweep
+        sweep(CASE, [f"phi={args.phi}"] + args.set, RUNS_DIR, workers=args.workers)
+    runs = load()
+    rows = []
+    for s in runs:
+        rows.append([f"{s['params']['phi']:.1f}", s["n_boulders"], f"{s['phi_slug']:.3f}",
+                     f"{s['front_velocity']:.2f} ± {s['front_velocity_spread']:.2f}",
+                     f"{s['flow_height']:.2f} ± {s['flow_height_spread']:.2f}",
+                     f"{s['froude']:.2f} ± {s['froude_spread']:.2f}",
+                     "{:.2f}-{:.2f}".format(*s["max_height_normalised_range"]),
+                     "-" if s["front_enrichment"] is None else f"{s['front_enrichment']:.2f}",
+                     f"{s['froude_uniform']:.2f}", f"{s['reynolds_uniform']:.1f}",
+                     s["n_particles"], f"{s['wall_seconds'] / 60:.1f}"])
+    figs = figures(runs)
+    p = runs[0]["params"] if runs else {}
+    md = [
+        "# Debris-flow surges with boulders (2D, field scale)\n",
+        f"`python validation/debris.py` (code {code_version()}); `cases/debris_surge_2d.py` "
+        "runs in validation/runs/debris/. "
+        + (f"A slug {p['h0']} m deep on a {p['slope_deg']} degree periodic slope "
+           f"{p['L_over_h0'] * p['h0']:.0f} m long (half of it filled), matrix nu = {p['nu']} "
+           f"m^2/s and rho = {p['rho']} kg/m^3, limestone boulders {p['d_min']}-{p['d_max']} m "
+           f"by number, h0/dp = {p['n_depth']}; the window is t = {p['t_avg']}-{p['t_end']} s.\n"
+           if p else "No completed run yet.\n"),
+        "Field reference: the Real torrent's surges (Lapillonne et al. 2023, NHESS 23:1241) "
+        "have Froude numbers near 1, one 1.8 m front at about 3 m/s has Fr ~ 0.7. We compare "
+        "the surge's Fr (front velocity over sqrt(g h_max cos theta), h_max the highest column "
+        "of the flow with the boulders' tops) with that range; 'Fr uniform' is the Nusselt film "
+        "of the channel's mean depth (the matrix alone, no surge), Re its Reynolds number "
+        "(roll waves need Re > (5/6) cot theta = "
+        + (f"{runs[0]['roll_wave_threshold_re']:.1f}" if runs else "-") + "). "
+        "'front enrichment': the boulder fraction within 2.5 h0 behind the front over that of "
+        "the whole flow (1 = evenly spread).\n",
+        table(["phi", "boulders", "phi placed", "U_f (m/s)", "h_max (m)", "Fr", "h_max / mean",
+               "front enrichment", "Fr uniform", "Re uniform", "particles", "wall min"], rows),
+        f"\n![Froude]({figs[0]})\n", f"![depth]({figs[1]})\n",
+    ]
+    write_section("debris", "\n".join(md),
+                  {f"phi={s['params']['phi']}": {k: v for k, v in s.items()
+                                                  if not k.startswith("series_")} for s in runs})
+
+
+if __name__ == "__main__":
+    main()
