@@ -74,6 +74,22 @@ def resumable_run(runs_dir, name, case_name, sets):
     return s
 
 
+def completed_runs(folder):
+    """The summaries (+ 'dir') of the completed runs of a sweep folder, by run name."""
+    out = []
+    if not os.path.isdir(folder):
+        return out
+    for name in sorted(os.listdir(folder)):
+        path = os.path.join(folder, name, "summary.json")
+        if os.path.exists(path):
+            with open(path) as f:
+                s = json.load(f)
+            if s.get("status") == "completed":
+                s["dir"] = os.path.join(folder, name)
+                out.append(s)
+    return out
+
+
 def table(headers, rows):
     out = ["| " + " | ".join(headers) + " |", "|" + "---|" * len(headers)]
     for r in rows:

@@ -13,12 +13,11 @@ surges (Lapillonne et al. 2023: near 1; a 1.8 m front at about 3 m/s, Fr ~ 0.7).
     python validation/debris.py [--phi 0,0.2,0.4,0.5] [--workers 2] [--report-only]
 """
 import argparse
-import json
 import os
 
 import numpy as np
 
-from common import ROOT, code_version, plt, savefig, table, write_section
+from common import ROOT, code_version, completed_runs, plt, savefig, table, write_section
 
 CASE = os.path.join(ROOT, "cases", "debris_surge_2d.py")
 RUNS_DIR = os.path.join(ROOT, "validation", "runs", "debris")
@@ -26,17 +25,7 @@ FIELD = {"near": 1.0, "front_1.8m": 0.7}    # Lapillonne et al. (2023), Real tor
 
 
 def load():
-    runs = []
-    if not os.path.isdir(RUNS_DIR):
-        return runs
-    for name in sorted(os.listdir(RUNS_DIR)):
-        path = os.path.join(RUNS_DIR, name, "summary.json")
-        if os.path.exists(path):
-            s = json.load(open(path))
-            if s.get("status") == "completed":
-                s["dir"] = os.path.join(RUNS_DIR, name)
-                runs.append(s)
-    return sorted(runs, key=lambda s: s["params"]["phi"])
+    return sorted(completed_runs(RUNS_DIR), key=lambda s: s["params"]["phi"])
 
 
 def depth_map(s):

@@ -18,13 +18,12 @@ velocity over time (stationarity, as the paper's Fig. S4); error against cost.
     python validation/suspension.py [--levels d8,d16] [--workers 2] [--report-only]
 """
 import argparse
-import json
 import math
 import os
 
 import numpy as np
 
-from common import ROOT, code_version, plt, savefig, table, write_section
+from common import ROOT, code_version, completed_runs, plt, savefig, table, write_section
 
 CASE = os.path.join(ROOT, "cases", "suspension_poiseuille_2d.py")
 RUNS_DIR = os.path.join(ROOT, "validation", "runs", "suspension")
@@ -53,20 +52,9 @@ def run_level(level, workers):
 
 def load(level):
     """The completed runs of a level: {'pure': summary or None, 'runs': [summary, ...]}."""
-    def read(folder):
-        out = []
-        if not os.path.isdir(folder):
-            return out
-        for name in sorted(os.listdir(folder)):
-            path = os.path.join(folder, name, "summary.json")
-            if os.path.exists(path):
-                s = json.load(open(path))
-                if s.get("status") == "completed":
-                    s["dir"] = os.path.join(folder, name)
-                    out.append(s)
-        return out
-    pure = read(os.path.join(RUNS_DIR, f"{level}_pure"))
-    return {"pure": pure[0] if pure else None, "runs": read(os.path.join(RUNS_DIR, level))}
+    pure = completed_runs(os.path.join(RUNS_DIR, f"{level}_pure"))
+    return {"pure": pure[0] if pure else None,
+            "runs": completed_runs(os.path.join(RUNS_DIR, level))}
 
 
 def fit_phi_m(phi, mu):
@@ -129,7 +117,7 @@ def level_section(level, data):
                      f"{100 * row['window_drift_rel']:.1f} %", f"{row['wall_seconds']:.0f}"])
     n = LEVELS[level]["n_diameter"]
     md = [f"### D = {n} dp ({level})\n",
-          f"Pure fluid (phi = 0): U / U0 = "
+          "Pure fluid (phi = 0): U / U0 = "
           + (f"{pure['mean_velocity'] / pure['mean_velocity_pure']:.4f} (SPH against plane "
              f"Poiseuille; {pure['n_particles']} particles, {pure['wall_seconds']:.0f} s)"
              if pure else "not run yet") + ".\n",
