@@ -111,6 +111,13 @@ def build(p):
     return s
 
 
+def boulder_radii(run, p):
+    """Radius of each grain of run.grains, in its order (grain 'boulderK' is the packing's
+    K-th)."""
+    radii = packing(p).radii
+    return np.array([radii[int(name[len("boulder"):])] for name in run.grains])
+
+
 def flow_depth(run, p):
     """(t, x of the columns, depth (n_t, n_x)): the fluid top with the boulders' tops."""
     dp, L, slug = geometry(p)
@@ -121,7 +128,7 @@ def flow_depth(run, p):
     depth = np.stack([col[f"top_{i}"] for i in range(n)], axis=1)
     depth = np.nan_to_num(depth, nan=0.0)
     if run.grains:
-        radii = packing(p).radii
+        radii = boulder_radii(run, p)
         for k, g in enumerate(run.grains.values()):
             c = g["centre"][:, [0, 2]]
             r = radii[k]
@@ -169,8 +176,7 @@ def boulder_enrichment(run, p, t, x, depth, front, window):
     if not run.grains:
         return None, None
     dp, L, slug = geometry(p)
-    radii = packing(p).radii
-    area = math.pi * radii ** 2
+    area = math.pi * boulder_radii(run, p) ** 2
     centres = np.stack([g["centre"][: len(t), 0] for g in run.grains.values()], axis=1)
     head = p["head"] * p["h0"]
     dx_col = L / x.size

@@ -28,12 +28,12 @@ def test_pure_matrix_becomes_a_roll_wave_at_the_film_flux(case, run_case):
 @pytest.mark.slow
 def test_boulders_ride_in_the_flow_and_slow_it(case, run_case):
     summary, sim = run_case(case("debris_surge_2d"), dict(COARSE, phi=0.2, t_end=4.0, t_avg=2.0))
-    run_grains = sim.grains.by_name()
-    assert summary["n_boulders"] == len(run_grains) > 0
+    from sphdem.run import Run
+    run = Run(sim)
+    assert summary["n_boulders"] == len(run.grains) > 0
     dp = 2.0 / COARSE["n_depth"]
-    mod = case("debris_surge_2d")
-    radii = mod.packing(sim.case_params).radii
-    for r, g in zip(radii, run_grains.values()):
+    radii = case("debris_surge_2d").boulder_radii(run, sim.case_params)
+    for r, g in zip(radii, run.grains.values()):
         # contacts keep every boulder on or above the bed (the overlap of limestone under
         # its own weight is micrometres), and it moves downslope with the flow
         assert (g["centre"][:, 2] - r).min() > -0.01 * dp
