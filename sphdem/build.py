@@ -100,7 +100,8 @@ def build(scene):
         if pts.size == 0:
             raise SceneError(f"wall '{wall.name}' ({shape.describe()}) holds no particle at "
                              f"dp={dp}: check its extent")
-        inside = shape.signed_distance(fpos) < 0.0
+        # (a dry scene has no fluid to test; trimesh fails on an empty query)
+        inside = shape.signed_distance(fpos) < 0.0 if len(fpos) else np.zeros(0, bool)
         if inside.any():
             bad = fpos[inside]
             raise SceneError(f"a fluid region overlaps wall '{wall.name}' ({shape.describe()}): "
@@ -439,9 +440,9 @@ def _contact_walls(scene):
     """The walls as contact surfaces (bodies/contact.py primitives, lab 3-vectors; in 2D
     unbounded along y): a tank is its floor, sides (and lid when closed) as bounded
     planes, so a grain in a corner touches two of them."""
-    from .geometry import Box, Cylinder, Plane, Sphere, Tank
+    from .geometry import Box, Cylinder, Mesh, Plane, Sphere, Tank
     dim = scene.dim
-    out, skipped = [], []
+    out, skipped, meshes = [], [], []
     for row, w in enumerate(scene.walls):
         mat = make_material(w.material or scene.default_material)
         shape = w.shape
@@ -485,16 +486,19 @@ def _contact_walls(scene):
             add("sphere", centre, shape.radius)
         elif isinstance(shape, Cylinder):
             add("cylinder", shape.center3, shape.axis3, shape.radius, shape.length)
+        elif isinstance(shape, Mesh):
+            add("mesh", len(meshes))
+            meshes.append(shape.mesh)
         else:
             skipped.append(w.name)
-    return out, skipped
+    return out, skipped, meshes
 
 
 def _contact_setup(scene, grains, n_walls, dlo, dhi, gravity, info, table):
     """The scene's contacts (bodies/contact.py), their time step in `info`, warnings for
     what has no contact geometry."""
     dim = scene.dim
-    walls, skipped = _contact_walls(scene)
+    walls, skipped, meshes = _contact_walls(scene)
     items, without = [], []
     for k, g in enumerate(grains["list"]):
         grain, shape = g["grain"], g["shape"]
@@ -528,8 +532,8 @@ def _contact_setup(scene, grains, n_walls, dlo, dhi, gravity, info, table):
             f"geometry (no level set could be made of their shape): they pass through "
             f"other grains and walls (only the fluid keeps them apart)")
     if skipped:
-        info["warnings"].append(f"walls {skipped} (meshes) have no contact geometry yet: "
-                                f"grains pass through them where the fluid does not stop them")
+        info["warnings"].append(f"walls {skipped} have no contact geometry: grains pass "
+                                f"through them where the fluid does not stop them")
     touching = [it for it in items if it["radius"] > 0]
     if not any(it["free"] for it in touching):
         return None         # nothing that contacts could move
@@ -543,7 +547,7 @@ def _contact_setup(scene, grains, n_walls, dlo, dhi, gravity, info, table):
     radii = np.array([it["bound"] for it in touching])
     setup = contact_setup(items, walls, dim, n_walls, scene.rolling_resistance,
                           scene.contact_steps, impact, scene.contact_stiffness_scale,
-                          bound_min=float(radii.min()))
+                          bound_min=float(radii.min()), meshes=meshes)
     info["contact"] = {"model": scene.contacts, "rolling_resistance": scene.rolling_resistance,
                        "contact_time": float(setup["contact_time"]),
                        "dt_contact": float(setup["dt_contact"]),

@@ -30,8 +30,9 @@ is the deepest node's, refined by a quadratic fit of the depth over the nodes ne
 (_peak_depth: without it a meshed sphere is up to 13 % low at delta = R/100; with it
 within 0.4 %), and Hertz takes the volume-equivalent radii. Walls are planes (a tank is
 its floor and sides, each a bounded plane: a grain in a corner touches two), solid
-boxes, spheres (disks in 2D) and cylinders, each with its own signed distance; a moving
-wall carries its displacement, a belt its surface velocity. Mesh walls have none yet.
+boxes, spheres (disks in 2D), cylinders and closed meshes (3D; the exact distance to the
+nearest triangle, meshwall.py), each with its own signed distance; a moving wall carries
+its displacement, a belt its surface velocity.
 
 Broad phase: a cell grid of the grains' bounding spheres (cell >= the largest diameter
 plus a skin) gives candidate pairs i < j within b_i + b_j + skin, kept as a Verlet list
@@ -61,10 +62,12 @@ from ..neighbours import wrap_coordinate
 from . import rigid
 from .levelset import sample
 from .materials import contact_time, pair_properties
+from .meshwall import mesh_distance, mesh_wall_arrays
 
-PLANE, BOX, SPHERE, CYLINDER = 0, 1, 2, 3          # wall primitives (kernel codes)
+PLANE, BOX, SPHERE, CYLINDER, MESH = 0, 1, 2, 3, 4  # wall primitives (kernel codes)
 NO_CONTACT, SPHERE_GRAIN, LEVELSET_GRAIN = -1, 0, 1   # grain contact geometry (kernel codes)
-WALL_KINDS = {"plane": PLANE, "box": BOX, "sphere": SPHERE, "cylinder": CYLINDER}
+WALL_KINDS = {"plane": PLANE, "box": BOX, "sphere": SPHERE, "cylinder": CYLINDER,
+              "mesh": MESH}
 ROLLING = ("none", "constant_torque")
 BIG = 1e30
 
@@ -151,10 +154,14 @@ def contact_law(delta, n, vrel, vdrift, wrel, xi, mstar, rstar, istar, prop, law
 
 # -- walls ----------------------------------------------------------------------------
 @njit(cache=True)
-def wall_distance(kind, par, p, tol, grad):
+def wall_distance(kind, par, p, tol, grad, geo):
     """Signed distance from p to the wall's surface (positive on the open side) and its
     gradient (the outward normal at the nearest surface point); BIG when p is off a
-    bounded plane's extent (grown by tol)."""
+    bounded plane's extent (grown by tol), or farther than tol from a mesh."""
+    if kind == MESH:
+        # geo[11:19]: the mesh walls (literal indices: numba types a tuple item by them)
+        return mesh_distance(int(par[0]), p, tol, grad, geo[11], geo[12], geo[13], geo[14],
+                             geo[15], geo[16], geo[17], geo[18])
     if kind == PLANE:
         d = 0.0
         for k in range(3):
@@ -276,7 +283,7 @@ def _partner_phi(mode, x, pc, row, grid, radius, wkind, wpar, tol, geo, mask3, g
     if mode == 2:
         for d in range(3):
             tmp[d] = (x[d] + pc[d]) * mask3[d]
-        return wall_distance(wkind, wpar, tmp, tol, grad)
+        return wall_distance(wkind, wpar, tmp, tol, grad, geo)
     for d in range(3):
         tmp[d] = x[d] - pc[d]
     if mode == 0:
@@ -441,7 +448,7 @@ def levelset_wall(g, b, centre, wall_kind, wall_par, wall_shift, w, bound, radiu
         _rotate(rot[b], nodes[k], x, False)
         for d in range(3):
             p[d] = (centre[b, d] + x[d] - wall_shift[w, d]) * mask3[d]
-        dist = wall_distance(wall_kind[w], wall_par[w], p, bound, grad)
+        dist = wall_distance(wall_kind[w], wall_par[w], p, bound, grad, geo)
         if dist >= BIG or dist < -bound:
             continue
         for d in range(3):
@@ -501,7 +508,7 @@ def wall_contacts(first_row, centre, vel, omega, vel_d, omega_d, radius, bound, 
                 if kind[g] == SPHERE_GRAIN:
                     for d in range(3):
                         p[d] = (centre[b, d] - wall_shift[w, d]) * mask3[d]
-                    dist = wall_distance(wall_kind[w], wall_par[w], p, radius[g], grad)
+                    dist = wall_distance(wall_kind[w], wall_par[w], p, radius[g], grad, geo)
                     delta = radius[g] - dist
                     if dist >= BIG or dist < -radius[g]:
                         delta = 0.0
@@ -926,7 +933,7 @@ def _turn(q, omega, h):
 
 @njit(cache=True)
 def min_gap(first_row, centre, radius, start, partner, wall_kind, wall_par, wall_shift,
-            periodic, plo, phi, mask3):
+            periodic, plo, phi, mask3, geo, reach):
     """Smallest gap between the bounding spheres (`radius`) of candidate pairs, and
     between them and walls (negative where they overlap)."""
     gap = BIG
@@ -939,7 +946,8 @@ def min_gap(first_row, centre, radius, start, partner, wall_kind, wall_par, wall
         for w in range(wall_kind.size):
             for d in range(3):
                 p[d] = (centre[b, d] - wall_shift[w, d]) * mask3[d]
-            dist = wall_distance(wall_kind[w], wall_par[w], p, radius[g], grad)
+            # a mesh is searched within reach of the bounding sphere (farther: BIG)
+            dist = wall_distance(wall_kind[w], wall_par[w], p, radius[g] + reach, grad, geo)
             gap = min(gap, dist - radius[g])
         for k in range(start[g], start[g + 1]):
             bj = first_row + partner[k]
@@ -1016,7 +1024,7 @@ class Contacts:
         nb = state.bodies["centre"].shape[0]
         self.geo = (s["kind"], s["node_start"], s["nodes"], s["grid_of"], s["grid_phi"],
                     s["grid_offset"], s["grid_shape"], s["grid_origin"], s["grid_spacing"],
-                    np.zeros((nb, 3, 3)), s["fit_reach"])
+                    np.zeros((nb, 3, 3)), s["fit_reach"]) + tuple(s["mesh_walls"])
         self.inv_mass = s["inv_mass"]
         self.inv_inertia_s = s["inv_inertia_scalar"]
         self.mat = s["material_index"]
@@ -1145,13 +1153,14 @@ class Contacts:
                 numba.get_num_threads())
         self.substeps += nsub
 
-    def gap(self):
-        """Smallest gap between grains, and between grains and walls."""
+    def gap(self, reach=0.0):
+        """Smallest gap between grains, and between grains and walls; a mesh wall farther
+        than `reach` from a grain's bounding sphere counts as out of reach (BIG)."""
         b = self.state.bodies
         self._rebuild_if_needed()
         return min_gap(self.first, b["centre"], self.bound, b["pair_start"],
                        b["pair_partner"], self.wall_kind, self.wall_par, b["wall_shift"],
-                       self.periodic3, self.lo3, self.hi3, self.mask3)
+                       self.periodic3, self.lo3, self.hi3, self.mask3, self.geo, reach)
 
     def time_step(self, grain_speed=0.0):
         """The contact time step; a Hertz contact shortens as v^(-1/5), so grains faster
@@ -1211,10 +1220,10 @@ def _peak_overlap(pair, mstar, rstar, speed, dim):
 
 
 def contact_setup(grains, walls, dim, first_row, rolling, steps_per_contact, impact_speed,
-                  stiffness_scale=1.0, bound_min=None):
+                  stiffness_scale=1.0, bound_min=None, meshes=()):
     """The constant part of a scene's contacts. `grains`: dicts with radius, mass,
     inertia_scalar, material (Material); `walls`: dicts with kind, par (12), material,
-    body (row). Returns the arrays `Contacts` uses, the contact time step and what it
+    body (row); a 'mesh' wall's par[0] indexes `meshes` (closed trimesh meshes). Returns the arrays `Contacts` uses, the contact time step and what it
     is limited by."""
     mats = []
     for item in list(grains) + list(walls):
@@ -1279,6 +1288,7 @@ def contact_setup(grains, walls, dim, first_row, rolling, steps_per_contact, imp
             "rolling": rolling, "wall_kind": kinds, "wall_par": par,
             "wall_material": np.array([mats.index(w["material"]) for w in walls], np.int64),
             "wall_body": np.array([w["body"] for w in walls], np.int64),
+            "mesh_walls": mesh_wall_arrays(list(meshes), 2.0 * float(geometry["bound"].max())),
             "dt_contact": worst / steps_per_contact, "contact_time": worst,
             "contact_time_pair": why, "impact_speed": impact_speed,
             "materials": [m.name for m in mats], "softening_warning": warning,
