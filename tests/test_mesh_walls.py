@@ -124,3 +124,27 @@ def test_sphere_rolls_down_a_meshed_incline():
     assert abs(accel / (5.0 / 7.0 * G * math.sin(th)) - 1) < 0.02, accel
     assert np.abs(v - w * 0.05).max() < 0.01 * np.abs(v).max()
     assert abs(b["centre"][row, 2] - 0.05) < 1e-3
+
+
+def test_meshed_cube_rests_flat_on_a_meshed_slab():
+    """A level-set grain (a meshed cube) dropped flat on the meshed slab: its surface
+    nodes against the mesh's exact distance carry its weight within 2 %, with no tilt or
+    drift (as on the analytic plane, test_contacts.py)."""
+    from sphdem.bodies.shapes import MeshGrain
+    side = 0.1
+    s = Scene(dim=3, dp=side / 8, gravity=(0, 0, -G))
+    s.add_wall(Mesh(_slab()), name="slab", material=SOFT)
+    s.add_grain(MeshGrain(trimesh.creation.box((side, side, side))), material=SOFT,
+                position=(0.013, -0.021, side / 2 + 1e-3), name="block")
+    s.domain = ((-0.35, -0.35, -0.2), (0.35, 0.35, 0.4))
+    s.velocity_scale = 1.0
+    params, state, info = build(s)
+    st = Stepper(params, state)
+    b = state.bodies
+    row = int(np.flatnonzero(b["rigid"] > 0)[0])
+    while state.time < 0.3:
+        st.step()
+    assert abs(b["contact_normal_force"][row] / (b["mass"][row] * G) - 1) < 0.02
+    assert np.abs(b["vel"][row]).max() < 1e-3
+    assert abs(b["quat"][row][0] - 1.0) < 1e-6
+    assert abs(b["centre"][row][0] - 0.013) < 1e-6
