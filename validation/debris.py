@@ -13,6 +13,7 @@ surges (Lapillonne et al. 2023: near 1; a 1.8 m front at about 3 m/s, Fr ~ 0.7).
     python validation/debris.py [--phi 0,0.2,0.4,0.5] [--workers 2] [--report-only]
 """
 import argparse
+import math
 import os
 
 import numpy as np
@@ -66,9 +67,58 @@ def figures(runs):
         im = a.pcolormesh(x, t, d, shading="auto", vmin=0, vmax=1.5 * s["params"]["h0"])
         a.set(xlabel="x (m)", ylabel="t (s)", title=f"depth, phi = {s['params']['phi']:.1f}")
     if runs:
-        fig.colorbar(im, ax=axes[0].tolist(), label="fluid depth (m)")
+        fig.colorbar(im, ax=axes[0][-1], label="fluid depth (m)")
     second = savefig(fig, "debris_depth_map.png")
     return first, second
+
+
+def boulders_on_bed(s):
+    """Share of the boulder samples in the window whose bottom is within 0.1 dp of the
+    bed, and the boulders' mean downslope speed (from grains.h5)."""
+    import h5py
+
+    from common import case
+    mod = case("debris_surge_2d")
+    p = s["params"]
+    with h5py.File(os.path.join(s["dir"], "grains.h5"), "r") as f:
+        window = f["time"][:] >= p["t_avg"]
+        z = f["centre"][:][window][:, :, 2]
+        vx = f["vel"][:][window][:, :, 0]
+    radii = mod.packing(p).radii
+    return (float(((z - radii[None, :]) < 0.1 * p["h0"] / p["n_depth"]).mean()),
+            float(vx.mean()))
+
+
+def findings(runs):
+    """What the runs show, with their numbers (empty until phi = 0 and one phi > 0 ran)."""
+    pure = [s for s in runs if s["params"]["phi"] == 0]
+    laden = [s for s in runs if s["params"]["phi"] > 0]
+    if not pure or not laden:
+        return ""
+    p0 = pure[0]
+    frs = [s["froude"] for s in laden]
+    return (
+        f"\nFindings. The matrix alone becomes one roll wave per period (the depth map's "
+        f"straight streaks) travelling at {p0['front_velocity']:.2f} m/s, "
+        f"{p0['celerity_rel_to_shallow_water']:+.0%} from u + sqrt(g h cos theta) of the "
+        f"uniform film (Dressler's critical point), Fr = {p0['froude']:.2f}: above the "
+        f"Real torrent's ~1. With boulders the wave does not survive: the flow carries "
+        f"many slow humps, Fr = {min(frs):.2f}-{max(frs):.2f}, and the mixture moves at "
+        f"{min(s['mean_velocity'] for s in laden) / p0['mean_velocity']:.0%}-"
+        f"{max(s['mean_velocity'] for s in laden) / p0['mean_velocity']:.0%} of the pure "
+        f"matrix's speed. The field range lies between the two. Why the boulders stall the "
+        f"flow here: they are denser than the matrix (2700 against {p0['params']['rho']:.0f} "
+        f"kg/m^3) and sit on the bed (share of the window's samples within 0.1 dp of it, "
+        f"and mean boulder speed: "
+        + ", ".join(f"phi = {s['params']['phi']}: {on:.0%}, {v:.2f} m/s"
+                    for s, (on, v) in ((s, boulders_on_bed(s)) for s in laden))
+        + f"), where their Coulomb friction (0.35) exceeds tan(theta) "
+        f"= {math.tan(math.radians(p0['params']['slope_deg'])):.2f}, so only the fluid's "
+        f"drag moves them; and in 2D a boulder is a cylinder across the whole channel, so "
+        f"the matrix can pass only over it, not around it: 2D overstates the blocking. The "
+        f"matrix viscosity, the boulder density and the bed friction are the case's "
+        f"parameters (`--set nu=`, `rho=`, `material=`) and were not calibrated to the "
+        f"field.\n")
 
 
 def main():
@@ -90,6 +140,7 @@ def main():
                      f"{s['froude']:.2f} ± {s['froude_spread']:.2f}",
                      "{:.2f}-{:.2f}".format(*s["max_height_normalised_range"]),
                      "-" if s["front_enrichment"] is None else f"{s['front_enrichment']:.2f}",
+                     f"{s['mean_velocity']:.2f}",
                      f"{s['froude_uniform']:.2f}", f"{s['reynolds_uniform']:.1f}",
                      s["n_particles"], f"{s['wall_seconds'] / 60:.1f}"])
     figs = figures(runs)
@@ -113,7 +164,9 @@ def main():
         "'front enrichment': the boulder fraction within 2.5 h0 behind the front over that of "
         "the whole flow (1 = evenly spread).\n",
         table(["phi", "boulders", "phi placed", "U_f (m/s)", "h_max (m)", "Fr", "h_max / mean",
-               "front enrichment", "Fr uniform", "Re uniform", "particles", "wall min"], rows),
+               "front enrichment", "mean velocity (m/s)", "Fr uniform", "Re uniform",
+               "particles", "wall min"], rows),
+        findings(runs),
         f"\n![Froude]({figs[0]})\n", f"![depth]({figs[1]})\n",
     ]
     write_section("debris", "\n".join(md),

@@ -6,6 +6,8 @@ thread per run) into validation/runs/suspension/<level>/: a run whose summary sa
 completed is read, an interrupted one continues from its checkpoint, so the report can be
 built over several sessions. Levels:
 
+* d6: D = 6 dp, phi = 0.2, 0.4, seed 1, and the pure fluid: coarser than the issue's
+  8 dp, the low end of the accuracy-against-cost chart (a third of d8's cost);
 * d8: D = 8 dp, phi = 0.1 ... 0.5 x seeds 1, 2, 3, and the pure fluid (phi = 0);
 * d16: D = 16 dp, phi = 0.2, 0.4, seed 1, and the pure fluid (16 x the cost of d8).
 
@@ -28,6 +30,7 @@ from common import ROOT, code_version, completed_runs, plt, savefig, table, writ
 CASE = os.path.join(ROOT, "cases", "suspension_poiseuille_2d.py")
 RUNS_DIR = os.path.join(ROOT, "validation", "runs", "suspension")
 LEVELS = {
+    "d6": {"n_diameter": 6, "phi": (0.2, 0.4), "seed": (1,)},
     "d8": {"n_diameter": 8, "phi": (0.1, 0.2, 0.3, 0.4, 0.5), "seed": (1, 2, 3)},
     "d16": {"n_diameter": 16, "phi": (0.2, 0.4), "seed": (1,)},
 }
@@ -134,7 +137,7 @@ def plots(levels):
     phi = np.linspace(0, 0.55, 100)
     ax[0].plot(phi, krieger_dougherty(phi, PHI_M), "k-", label=f"Krieger-Dougherty, phi_m = {PHI_M}")
     ax[0].plot(phi, 1 + 2 * phi, "k:", label="Einstein 1 + 2 phi")
-    marks = {"d8": "o", "d16": "s"}
+    marks = {"d6": "v", "d8": "o", "d16": "s"}
     for level, (data, stats) in levels.items():
         if not data["runs"]:
             continue
@@ -191,7 +194,7 @@ def plots(levels):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--levels", default="d8,d16")
+    ap.add_argument("--levels", default="d6,d8,d16")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--report-only", action="store_true")
     args = ap.parse_args()
