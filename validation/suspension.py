@@ -65,7 +65,19 @@ def fit_phi_m(phi, mu):
     from scipy.optimize import minimize_scalar
     phi, mu = np.asarray(phi), np.asarray(mu)
     cost = lambda m: float(((np.log(krieger_dougherty(phi, m)) - np.log(mu)) ** 2).sum())
-    return float(minimize_scalar(cost, bounds=(max(phi) + 0.02, 2.0), method="bounded").x)
+    return float(minimize_scalar(cost, bounds=(max(phi) + 0.02, 10.0), method="bounded").x)
+
+
+def fit_both(phi, mu):
+    """([eta], phi_m) of (1 - phi/phi_m)^(-[eta] phi_m) by least squares on log mu_r."""
+    from scipy.optimize import least_squares
+    phi, mu = np.asarray(phi), np.asarray(mu)
+
+    def resid(x):
+        eta, m = x
+        return -eta * m * np.log(1.0 - phi / m) - np.log(mu)
+    fit = least_squares(resid, (2.0, 0.82), bounds=((0.5, max(phi) + 0.02), (5.0, 10.0)))
+    return float(fit.x[0]), float(fit.x[1])
 
 
 def by_phi(runs, key):
@@ -86,9 +98,12 @@ def level_section(level, data):
     mu_sph = by_phi(runs, "mu_r_sph")
     placed = by_phi(runs, "phi_placed")
     fit_sel = [s for s in runs if s["phi_placed"] <= FIT_UP_TO + 0.01]
-    phi_m_fit = (fit_phi_m([s["phi_placed"] for s in fit_sel], [s["mu_r"] for s in fit_sel])
-                 if len({round(s["phi_placed"], 3) for s in fit_sel}) >= 2 else float("nan"))
-    rows, out = [], {"phi_m_fit": phi_m_fit, "by_phi": {}}
+    enough = len({round(s["phi_placed"], 3) for s in fit_sel}) >= 2
+    phi_fit, mu_fit = [s["phi_placed"] for s in fit_sel], [s["mu_r"] for s in fit_sel]
+    phi_m_fit = fit_phi_m(phi_fit, mu_fit) if enough else float("nan")
+    eta_both, phi_m_both = fit_both(phi_fit, mu_fit) if enough else (float("nan"),) * 2
+    rows, out = [], {"phi_m_fit": phi_m_fit, "eta_phi_m_fit": (eta_both, phi_m_both),
+                     "by_phi": {}}
     for phi in mu:
         ph = float(placed[phi].mean())
         kd = float(krieger_dougherty(ph, PHI_M))
@@ -124,8 +139,11 @@ def level_section(level, data):
           + (f"{pure['mean_velocity'] / pure['mean_velocity_pure']:.4f} (SPH against plane "
              f"Poiseuille; {pure['n_particles']} particles, {pure['wall_seconds']:.0f} s)"
              if pure else "not run yet") + ".\n",
-          f"Krieger-Dougherty with phi_m fitted to the runs up to phi = {FIT_UP_TO}: "
-          f"phi_m = {phi_m_fit:.3f} (against {PHI_M} for random close packing of disks).\n",
+          f"Krieger-Dougherty fitted to the runs up to phi = {FIT_UP_TO} (least squares on "
+          f"log mu_r): with [eta] = 2, phi_m = {phi_m_fit:.3f} (against {PHI_M} for random "
+          f"close packing of disks; above 1 it is no packing fraction, only a measure of how "
+          f"much slower than KD(0.82) mu_r grows); with both free, [eta] = {eta_both:.2f}, "
+          f"phi_m = {phi_m_both:.3f}.\n",
           table(["phi", "seeds", "grains", "mu_r (mean ± std over seeds)", "spread in time",
                  "mu_r / SPH pure", "mu_r from u_max", "KD (0.82)", "vs KD", "Einstein",
                  "gaps < 2h", "mean gap / dp", "strain", "drift", "wall s / run"], rows)]
@@ -133,18 +151,19 @@ def level_section(level, data):
 
 
 def plots(levels):
-    fig, ax = plt.subplots(1, 3, figsize=(15, 4.4))
+    fig, ax = plt.subplots(1, 4, figsize=(20, 4.4))
     phi = np.linspace(0, 0.55, 100)
     ax[0].plot(phi, krieger_dougherty(phi, PHI_M), "k-", label=f"Krieger-Dougherty, phi_m = {PHI_M}")
     ax[0].plot(phi, 1 + 2 * phi, "k:", label="Einstein 1 + 2 phi")
     marks = {"d6": "v", "d8": "o", "d16": "s"}
+    sc = None
     for level, (data, stats) in levels.items():
         if not data["runs"]:
             continue
         m = marks.get(level, "^")
-        ph = [s["phi_placed"] for s in data["runs"]]
-        mu = [s["mu_r"] for s in data["runs"]]
-        ax[0].plot(ph, mu, m, mfc="none", alpha=0.6, label=f"{level}: each seed")
+        runs = data["runs"]
+        ax[0].plot([s["phi_placed"] for s in runs], [s["mu_r"] for s in runs], m, mfc="none",
+                   alpha=0.6, label=f"{level}: each seed")
         rows = stats["by_phi"].values()
         ax[0].errorbar([r["phi_placed"] for r in rows], [r["mu_r"] for r in rows],
                        yerr=[r["mu_r_seed_std"] for r in rows], fmt=m + "-", capsize=3,
@@ -153,23 +172,42 @@ def plots(levels):
             ax[0].plot(phi, krieger_dougherty(np.minimum(phi, 0.99 * stats["phi_m_fit"]),
                                               stats["phi_m_fit"]), "--", lw=0.8,
                        label=f"KD fit to {level}: phi_m = {stats['phi_m_fit']:.3f}")
-        err = [100 * r["kd_rel_error"] for r in rows]
-        gaps = [r["unresolved_gap_fraction"] for r in rows]
-        sc = ax[1].scatter([r["phi_placed"] for r in rows], err, c=gaps, marker=m,
-                           cmap="viridis", vmin=0, vmax=1, s=50, label=level)
-        ax[2].scatter([s["wall_seconds"] for s in data["runs"]],
-                      [100 * abs(s["kd_rel_error"]) for s in data["runs"]], marker=m, label=level)
+        # each run: its error against phi (colour: its share of gaps under 2h) and
+        # against its mean near gap
+        err = [100 * s["kd_rel_error"] for s in runs]
+        sc = ax[1].scatter([s["phi_placed"] for s in runs], err,
+                           c=[s["unresolved_gap_fraction"] or 0 for s in runs], marker=m,
+                           cmap="viridis", vmin=0, vmax=0.6, s=45, zorder=3, label=level)
+        ax[2].scatter([s["gap_over_dp_mean"] for s in runs], err, c=[s["phi_placed"] for s in runs],
+                      marker=m, cmap="plasma", vmin=0, vmax=0.5, s=45, zorder=3, label=level)
+    # accuracy against cost: per phi, the mean |error| of each level against its
+    # particle-steps (machine-independent; wall seconds varied 2x with the load)
+    for phi_value in sorted({round(s["params"]["phi"], 6) for d, _ in levels.values()
+                             for s in d["runs"]}):
+        pts = []
+        for level, (data, _) in levels.items():
+            sel = [s for s in data["runs"] if round(s["params"]["phi"], 6) == phi_value]
+            if sel:
+                pts.append((np.mean([s["n_particles"] * s["n_steps"] for s in sel]),
+                            100 * abs(np.mean([s["kd_rel_error"] for s in sel])), level))
+        pts.sort()
+        ax[3].plot([q[0] for q in pts], [q[1] for q in pts], "-o", label=f"phi = {phi_value}")
+        for x, y, level in pts:
+            ax[3].annotate(level, (x, y), fontsize=7)
     ax[0].set(xlabel="area fraction phi", ylabel="relative viscosity mu_r", ylim=(0.9, None))
     ax[0].legend(fontsize=7)
-    ax[1].axhspan(-10, 10, color="0.9")
+    for a in ax[1:3]:
+        a.axhspan(-10, 10, color="0.92", zorder=0)
+        a.set(ylabel="mu_r vs Krieger-Dougherty (%)")
     ax[1].axvline(FIT_UP_TO, color="0.6", lw=0.8)
-    ax[1].set(xlabel="area fraction phi", ylabel="mu_r vs Krieger-Dougherty (%)",
-              title="failure map (colour: share of near gaps < 2h)")
-    if levels and any(d["runs"] for d, _ in levels.values()):
+    ax[1].set(xlabel="area fraction phi", title="failure map (colour: share of near gaps < 2h)")
+    if sc is not None:
         fig.colorbar(sc, ax=ax[1])
-    ax[2].set(xscale="log", xlabel="wall seconds per run (one thread)",
-              ylabel="|mu_r - KD| / KD (%)", title="accuracy against cost")
-    ax[2].legend(fontsize=8)
+    ax[2].axvline(2.0 * math.sqrt(2.0), color="0.6", lw=0.8)
+    ax[2].set(xlabel="mean near gap / dp (line: 2h)", title="error against the gaps (colour: phi)")
+    ax[3].set(xscale="log", xlabel="particle-steps per run", ylabel="|mu_r - KD| / KD (%)",
+              title="accuracy against cost (mean over seeds)")
+    ax[3].legend(fontsize=7)
     name = savefig(fig, "suspension_viscosity.png")
     # stationarity: the mixture's mean velocity over time, seed 1 of each phi (Fig. S4)
     fig, ax = plt.subplots(figsize=(7, 4.2))
@@ -225,7 +263,7 @@ def main():
         "contacts act. 'strain': the mean shear strain of the run (2 u_max t / W), "
         "'drift': the change of U between the two halves of the window.\n",
     ]
-    body = "\n".join(head + sections + [f"![mu_r]({figs[0]})\n", f"![stationarity]({figs[1]})\n"])
+    body = "\n".join(head + [sec + "\n" for sec in sections] + [f"![mu_r]({figs[0]})\n", f"![stationarity]({figs[1]})\n"])
     write_section("suspension", body, {lv: st for lv, (_, st) in stats.items()})
 
 
