@@ -35,6 +35,23 @@ def get(n):
     return s
 
 
+RE_SWEEP = (0.1, 10.0)     # with the Re = 1 run of n10: Re = 0.1, 1, 10 at h_N/dp = 10
+
+
+def re_sweep(run):
+    """The surge at h_N/dp = 10 and Re = 0.1 and 10 (`sphdem sweep` into runs/surge/re:
+    completed runs are read, an interrupted one continues from its checkpoint); returns
+    the completed summaries by Re. `run` False: only read."""
+    from common import completed_runs
+    from sphdem.sweep import sweep
+    out = os.path.join(RUNS, "re")
+    if run:
+        sweep(os.path.join(ROOT, "cases", "surge_belt_2d.py"),
+              [f"Re={','.join(str(r) for r in RE_SWEEP)}", "n_depth=10"], out, workers=1,
+              progress=False)
+    return {s["params"]["Re"]: s for s in completed_runs(out)}
+
+
 def final_frame(s):
     with h5py.File(sorted(glob.glob(os.path.join(s["dir"], "frames", "*.h5")))[-1]) as f:
         return f["pos"][:], f["vel"][:], f["kind"][:]
@@ -43,6 +60,9 @@ def final_frame(s):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--re", choices=("run", "read", "skip"), default="run",
+                    help="the Re = 0.1 and 10 runs: run what is missing, read the kept ones, "
+                         "or leave them out")
     args = ap.parse_args()
     levels = [10] if args.quick else [10, 20]
     runs = {n: get(n) for n in levels}
@@ -106,6 +126,35 @@ def main():
     ax.legend(fontsize=7)
     savefig(fig, "surge_front.png")
 
+    # accuracy against cost at Re = 1: each error against the run's particle-steps
+    fig, ax = plt.subplots(figsize=(6, 3.4))
+    cost = [s["n_particles"] * s["n_steps"] for s in runs.values()]
+    for key, label in (("uniform_depth_rel_error", "uniform depth"),
+                       ("profile_rmse_rel", "profile RMSE / U_b"),
+                       ("surface_rel_error", "surface (d > 2 h_N) / h_N")):
+        ax.plot(cost, [100 * abs(s[key]) for s in runs.values()], "-o", label=label)
+        ax.axhline(100 * TARGETS[key], color=ax.lines[-1].get_color(), ls=":", lw=0.8)
+    for n, c in zip(runs, cost):
+        ax.annotate(f"h_N/dp = {n}", (c, ax.get_ylim()[1] * 0.9), fontsize=7)
+    ax.set(xscale="log", xlabel="particle-steps of the run", ylabel="error (%)",
+           title="accuracy against cost, Re = 1 (dotted: targets)")
+    ax.legend(fontsize=7)
+    savefig(fig, "surge_cost.png")
+
+    by_re = {} if args.re == "skip" else re_sweep(args.re == "run")
+    if 10 in runs:
+        by_re.setdefault(1.0, runs[10])
+    re_rows = []
+    for re_value in sorted(by_re):
+        s = by_re[re_value]
+        st = s["profile_rmse_by_station"]
+        re_rows.append([f"{re_value:g}", s["n_particles"], s["n_steps"],
+                        f"{s['wall_seconds']:.0f} s", f"{100 * s['uniform_depth_rel_error']:.2f} %",
+                        f"{100 * st['uniform']:.2f} / {100 * st['5hN']:.2f} / {100 * st['1hN']:.2f} %",
+                        f"{100 * s['surface_rel_error']:.2f} %",
+                        f"{s['lubrication_holds_from']:.2f}", f"{s['front_velocity_final']:+.4f}",
+                        f"{s['stationary_time_adv']:.2f}"])
+
     s0 = runs[levels[-1]]
     md = [
         "## Stationary viscous surge on a conveyor belt (issue 10, part 1)\n",
@@ -128,6 +177,16 @@ def main():
         "![surface](surge_surface.png)\n",
         "![profiles](surge_profiles.png)\n",
         "![front](surge_front.png)\n",
+        "![cost](surge_cost.png)\n",
+        "### Reynolds number, h_N/dp = 10\n",
+        "The same surge at Re = 0.1, 1 and 10 (nu and U_b from Re at the same h_N and "
+        "slope; `sphdem sweep` runs in validation/runs/surge/re/, a missing Re means its run "
+        "has not completed yet).\n",
+        table(["Re", "particles", "steps", "wall time", "uniform depth error",
+               "profile RMSE uniform / 5 h_N / 1 h_N", "surface error (d > 2 h_N)",
+               "lubrication holds from d / h_N (5 %)", "front speed / U_b (last 20 %)",
+               "stationary for (h_N / U_b)"], re_rows),
+        "",
         "The lubrication balance fails at the tip: the surface there is steep (dh/dx -> "
         "infinity as h -> 0 in the thin-film solution), the pressure is not hydrostatic "
         "normal to the bed and the velocity is not the parabolic zero-flux profile (the "
