@@ -101,7 +101,9 @@ def level_section(level, data):
     enough = len({round(s["phi_placed"], 3) for s in fit_sel}) >= 2
     phi_fit, mu_fit = [s["phi_placed"] for s in fit_sel], [s["mu_r"] for s in fit_sel]
     phi_m_fit = fit_phi_m(phi_fit, mu_fit) if enough else float("nan")
-    eta_both, phi_m_both = fit_both(phi_fit, mu_fit) if enough else (float("nan"),) * 2
+    # two parameters need three fractions at least
+    eta_both, phi_m_both = (fit_both(phi_fit, mu_fit)
+                            if len({round(p, 3) for p in phi_fit}) >= 3 else (float("nan"),) * 2)
     rows, out = [], {"phi_m_fit": phi_m_fit, "eta_phi_m_fit": (eta_both, phi_m_both),
                      "by_phi": {}}
     for phi in mu:
@@ -142,12 +144,51 @@ def level_section(level, data):
           f"Krieger-Dougherty fitted to the runs up to phi = {FIT_UP_TO} (least squares on "
           f"log mu_r): with [eta] = 2, phi_m = {phi_m_fit:.3f} (against {PHI_M} for random "
           f"close packing of disks; above 1 it is no packing fraction, only a measure of how "
-          f"much slower than KD(0.82) mu_r grows); with both free, [eta] = {eta_both:.2f}, "
-          f"phi_m = {phi_m_both:.3f}.\n",
+          f"much slower than KD(0.82) mu_r grows)"
+          + (f"; with both free, [eta] = {eta_both:.2f}, phi_m = {phi_m_both:.3f}"
+             if math.isfinite(eta_both) else "") + ".\n",
           table(["phi", "seeds", "grains", "mu_r (mean ± std over seeds)", "spread in time",
                  "mu_r / SPH pure", "mu_r from u_max", "KD (0.82)", "vs KD", "Einstein",
                  "gaps < 2h", "mean gap / dp", "strain", "drift", "wall s / run"], rows)]
     return "\n".join(md), out
+
+
+def findings(stats):
+    """What the runs show, with their numbers (empty until d8 has run)."""
+    d8 = stats.get("d8", ({}, {}))[1].get("by_phi", {})
+    if not d8:
+        return ""
+    rows = sorted(d8.items())
+    within = [f"{r['phi_placed']:.1f}" for _, r in rows
+              if abs(r["kd_rel_error"]) <= 0.10 and r["phi_placed"] <= FIT_UP_TO + 0.01]
+    worst = [r for _, r in rows if abs(r["kd_rel_error"]) > 0.10]
+    text = ("Findings (D = 8 dp). mu_r is within 10 % of Krieger-Dougherty (phi_m = 0.82) at "
+            f"phi = {', '.join(within) or 'none'}; ")
+    if worst:
+        text += ("it falls short at " + ", ".join(
+            f"phi = {r['phi_placed']:.1f} ({100 * r['kd_rel_error']:+.0f} %, "
+            f"{r['unresolved_gap_fraction']:.0%} of the near gaps under 2h, drift "
+            f"{100 * r['window_drift_rel']:.0f} %)" for r in worst) + ". ")
+    d6 = stats.get("d6", ({}, {}))[1].get("by_phi", {})
+    same = [(phi, d6[phi]["mu_r"], next(s["mu_r"] for s in stats["d8"][0]["runs"]
+                                        if round(s["params"]["phi"], 6) == phi
+                                        and s["params"]["seed"] == 1))
+            for phi in d6 if phi in d8]
+    if same:
+        text += ("The same packings (seed 1) at D = 6 dp give " + ", ".join(
+            f"{a:.3f} against {b:.3f} at phi = {phi}" for phi, a, b in same)
+            + ": refining from 6 to 8 dp changes mu_r by a few per cent while the share of "
+              "near gaps under 2h falls (" + ", ".join(
+                  f"{d6[phi]['unresolved_gap_fraction']:.2f} to "
+                  f"{d8[phi]['unresolved_gap_fraction']:.2f}" for phi, _, _ in same)
+            + "): the shortfall does not converge away at these resolutions. D = 16 dp will "
+              "tell the unresolved lubrication (which shrinks with dp) from the two limits "
+              "that do not depend on dp. ")
+    text += ("Those limits: the disks cannot reach the walls of a 10 D channel (a "
+             "depleted layer that lowers a flux-based mu_r), and the strain reached "
+             "(0.5-1.4) leaves the microstructure close to the random packing; at phi >= "
+             "0.4 the mean velocity still drifts between the halves of the window.\n")
+    return "\n" + text
 
 
 def plots(levels):
@@ -263,7 +304,7 @@ def main():
         "contacts act. 'strain': the mean shear strain of the run (2 u_max t / W), "
         "'drift': the change of U between the two halves of the window.\n",
     ]
-    body = "\n".join(head + [sec + "\n" for sec in sections] + [f"![mu_r]({figs[0]})\n", f"![stationarity]({figs[1]})\n"])
+    body = "\n".join(head + [sec + "\n" for sec in sections] + [findings(stats)] + [f"![mu_r]({figs[0]})\n", f"![stationarity]({figs[1]})\n"])
     write_section("suspension", body, {lv: st for lv, (_, st) in stats.items()})
 
 
