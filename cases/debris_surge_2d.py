@@ -118,17 +118,17 @@ def boulder_radii(run, p):
     return np.array([radii[int(name[len("boulder"):])] for name in run.grains])
 
 
-def flow_depth(run, p):
-    """(t, x of the columns, depth (n_t, n_x)): the fluid top with the boulders' tops."""
+def flow_depth(run, p, radii):
+    """(t, x of the columns, fluid depth, flow depth (n_t, n_x)): the fluid top, and the
+    same with the tops of the boulders (radii in run.grains' order)."""
     dp, L, slug = geometry(p)
     col = run.probes["columns"]
     t = col["t"]
     n = len(col) - 1
     x = (np.arange(n) + 0.5) * L / n
-    depth = np.stack([col[f"top_{i}"] for i in range(n)], axis=1)
-    depth = np.nan_to_num(depth, nan=0.0)
+    fluid = np.nan_to_num(np.stack([col[f"top_{i}"] for i in range(n)], axis=1), nan=0.0)
+    depth = fluid
     if run.grains:
-        radii = boulder_radii(run, p)
         for k, g in enumerate(run.grains.values()):
             c = g["centre"][:, [0, 2]]
             r = radii[k]
@@ -138,7 +138,7 @@ def flow_depth(run, p):
             inside = np.abs(dx) < r
             top = c[:, 1:2] + np.sqrt(np.clip(r * r - dx * dx, 0.0, None))
             depth = np.where(inside, np.maximum(depth, top[: len(t)]), depth)
-    return t, x, depth
+    return t, x, fluid, depth
 
 
 def front_positions(x, depth):
@@ -171,12 +171,12 @@ def celerity(t, x, depth, L, lag_time=0.5):
     return speed
 
 
-def boulder_enrichment(run, p, t, x, depth, front, window):
+def boulder_enrichment(run, p, radii, t, x, depth, front, window):
     """Mean over the window of (boulder fraction of the head zone / of the whole flow)."""
     if not run.grains:
         return None, None
     dp, L, slug = geometry(p)
-    area = math.pi * boulder_radii(run, p) ** 2
+    area = math.pi * radii ** 2
     centres = np.stack([g["centre"][: len(t), 0] for g in run.grains.values()], axis=1)
     head = p["head"] * p["h0"]
     dx_col = L / x.size
@@ -200,10 +200,10 @@ def evaluate(run):
     p = run.case_params
     dp, L, slug = geometry(p)
     th = math.radians(p["slope_deg"])
-    t, x, depth = flow_depth(run, p)
+    # the packing is rebuilt once (it is seeded: the same radii as at build)
+    radii = boulder_radii(run, p) if run.grains else np.zeros(0)
+    t, x, fluid_depth, depth = flow_depth(run, p, radii)
     hmax = depth.max(axis=1)
-    fluid_depth = np.nan_to_num(np.stack([run.probes["columns"][f"top_{i}"]
-                                          for i in range(x.size)], axis=1))
     front = front_positions(x, fluid_depth)
     uf = celerity(t, x, fluid_depth, L)
     fr = uf / np.sqrt(p["g"] * hmax * math.cos(th))
@@ -212,10 +212,10 @@ def evaluate(run):
         window = t >= 0.5 * t[-1]
     u_front = float(np.nanmean(uf[window]))
     h_mean = float(hmax[window].mean())
-    enrichment, behind = boulder_enrichment(run, p, t, x, depth, front, window)
+    enrichment, behind = boulder_enrichment(run, p, radii, t, x, depth, front, window)
     h_u, u_u, fr_u, re_u = uniform_film(p)
     n_boulders = len(run.grains)
-    solid = float(np.sum(math.pi * packing(p).radii ** 2)) if n_boulders else 0.0
+    solid = float(np.sum(math.pi * radii ** 2))
     mix = run.probes["mixture"]
     u_mix = float(mix["mixture_ux"][mix["t"] >= t[window][0]].mean())
     # a roll wave's celerity passes its critical point, u + sqrt(g h cos theta) (Dressler

@@ -43,6 +43,14 @@ def test_signed_distance_matches_trimesh(mesh):
     assert mesh_distance(0, np.array([5.0, 0, 0]), 0.5, grad, *arrays) == BIG
 
 
+def _dry(scene):
+    """The scene built and ready to step: (stepper, state, body row of its one grain,
+    build info)."""
+    params, state, info = build(scene)
+    row = int(np.flatnonzero(state.bodies["rigid"] > 0)[0])
+    return Stepper(params, state), state, row, info
+
+
 def _contact_force(wall_shape, radius=0.05):
     """A dry scene of one sphere and one wall; returns f(centre) -> (|F_n|, F, info): the
     contact force on the sphere placed at `centre`."""
@@ -50,10 +58,9 @@ def _contact_force(wall_shape, radius=0.05):
     s.add_wall(wall_shape, name="wall", material=SOFT)
     s.add_grain(Sphere(radius), material=SOFT, position=(0.0, 0.0, 0.3), name="ball")
     s.domain = ((-0.4, -0.4, -0.4), (0.4, 0.4, 0.5))
-    params, state, info = build(s)
-    c = Stepper(params, state).bodies.contacts
+    st, state, row, info = _dry(s)
+    c = st.bodies.contacts
     b = state.bodies
-    row = int(np.flatnonzero(b["rigid"] > 0)[0])
 
     def force(centre):
         b["centre"][row] = centre
@@ -110,10 +117,8 @@ def test_sphere_rolls_down_a_meshed_incline():
     s.add_grain(Sphere(0.05), material=SOFT, position=(0.0, 0.0, 0.05 * (1 + 1e-6)), name="g")
     s.domain = ((-0.2, -0.2, -0.2), (1.0, 0.2, 0.3))
     s.velocity_scale = 1.0
-    params, state, info = build(s)
-    st = Stepper(params, state)
+    st, state, row, _ = _dry(s)
     b = state.bodies
-    row = int(np.flatnonzero(b["rigid"] > 0)[0])
     samples = []
     while state.time < 0.2:
         st.step()
@@ -138,10 +143,8 @@ def test_meshed_cube_rests_flat_on_a_meshed_slab():
                 position=(0.013, -0.021, side / 2 + 1e-3), name="block")
     s.domain = ((-0.35, -0.35, -0.2), (0.35, 0.35, 0.4))
     s.velocity_scale = 1.0
-    params, state, info = build(s)
-    st = Stepper(params, state)
+    st, state, row, _ = _dry(s)
     b = state.bodies
-    row = int(np.flatnonzero(b["rigid"] > 0)[0])
     while state.time < 0.3:
         st.step()
     assert abs(b["contact_normal_force"][row] / (b["mass"][row] * G) - 1) < 0.02
