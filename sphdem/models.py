@@ -82,6 +82,11 @@ REGISTRY = {
                                  "reversing the relative rotation w within a step",
                                  "Zhou et al. 1999 Physica A 269:536; Ai et al. 2011 "
                                  "Powder Technol. 206:269"),
+        "elastic_plastic": Model("elastic_plastic", "a rolling spring k_r = 2.25 k_n mu_r^2 "
+                                 "R*^2 capped at mu_r R* F_n, damped while it holds: holds a "
+                                 "grain at rest under a torque below the cap",
+                                 "Ai et al. 2011 Powder Technol. 206:269 (model C); "
+                                 "Iwashita & Oda 1998 J. Eng. Mech. 124:285"),
     },
     "slip": {
         "noslip": Model("noslip", "v_b = 2 v_wall - v_ghost in the viscous term (mDBC)",

@@ -126,22 +126,30 @@ def test_locked_block_slides_to_coulomb_distance():
     assert abs(b["omega"][rows[0]]).max() < 1e-12
 
 
+def _down_a_slope(th, material, rolling, t_start, t_end):
+    """A sphere released on a floor tilted by th (gravity rotated): the samples (t, v_x,
+    omega_y, x) of its centre from t_start to t_end."""
+    s = _floor_scene(3, (G * math.sin(th), 0, -G * math.cos(th)), material=material)
+    s.rolling_resistance = rolling
+    st, info = _stepper(s)
+    row = _rows(st)[0]
+    b = st.state.bodies
+    samples = []
+    while st.state.time < t_end:
+        st.step()
+        if st.state.time > t_start:
+            samples.append((st.state.time, b["vel"][row, 0], b["omega"][row, 1],
+                            b["centre"][row, 0]))
+    return np.array(samples).T
+
+
 @pytest.mark.parametrize("theta_deg,rolls", [(20.0, True), (60.0, False)])
 def test_sphere_on_incline_rolls_or_slips(theta_deg, rolls):
     """Below tan(theta) = 7/2 mu a sphere rolls without slipping at a = 5/7 g sin(theta);
     above it slips at g (sin(theta) - mu cos(theta))."""
     th = math.radians(theta_deg)
     assert (math.tan(th) < 3.5 * SOFT.friction) == rolls
-    s = _floor_scene(3, (G * math.sin(th), 0, -G * math.cos(th)))
-    st, info = _stepper(s)
-    rows = _rows(st)
-    b = st.state.bodies
-    samples = []
-    while st.state.time < 0.2:
-        st.step()
-        if st.state.time > 0.05:
-            samples.append((st.state.time, b["vel"][rows[0], 0], b["omega"][rows[0], 1]))
-    t, v, w = np.array(samples).T
+    t, v, w, _ = _down_a_slope(th, SOFT, "none", 0.05, 0.2)
     accel = np.polyfit(t, v, 1)[0]
     expected = (5.0 / 7.0 * G * math.sin(th) if rolls
                 else G * (math.sin(th) - SOFT.friction * math.cos(th)))
@@ -335,15 +343,16 @@ def test_levelset_block_rests_flat(dim):
     assert abs(b["centre"][rows[0]][0]) < 1e-6
 
 
-def test_rolling_resistance_stops_a_rolling_disk():
-    """constant_torque rolling resistance M = mu_r r F_n on a disk rolling without slip
-    decelerates it at 2/3 mu_r g (I = m r^2 / 2): it stops after 3 v^2 / (4 mu_r g), and
-    stays stopped (the torque never reverses the rotation)."""
+@pytest.mark.parametrize("model", ["constant_torque", "elastic_plastic"])
+def test_rolling_resistance_stops_a_rolling_disk(model):
+    """Rolling resistance M = mu_r r F_n (constant_torque, and elastic_plastic once its
+    spring is mobilised) on a disk rolling without slip decelerates it at 2/3 mu_r g
+    (I = m r^2 / 2): it stops after 3 v^2 / (4 mu_r g), and stays stopped."""
     v0, r, mu_r = 0.5, 0.05, 0.05
     rolling = Material("rolling_rock", 1.0e8, 0.35, 2700.0, 0.45, 0.35, mu_r)
     s = _floor_scene(2, (0, 0, -G), material=rolling, velocity=(v0, 0, 0),
                      angular_velocity=(0, v0 / r, 0))
-    s.rolling_resistance = "constant_torque"
+    s.rolling_resistance = model
     st, info = _stepper(s)
     rows = _rows(st)
     b = st.state.bodies
@@ -356,6 +365,34 @@ def test_rolling_resistance_stops_a_rolling_disk():
         st.step()
     assert abs(b["centre"][rows[0], 0] - distance) < 1e-3 * r
     assert abs(b["omega"][rows[0], 1]) < 1e-3 * v0 / r
+
+
+@pytest.mark.parametrize("theta_deg,holds", [(3.0, True), (8.0, False)])
+def test_elastic_plastic_rolling_holds_a_sphere_on_a_slope(theta_deg, holds):
+    """elastic_plastic rolling resistance (Ai et al. 2011 model C) on a sphere released on
+    a slope: below tan(theta) = mu_r the rolling spring holds it (it stops within the
+    spring's elastic rocking, mu_r r F_n / k_r of rotation); above, it rolls at
+    a = 5/7 g (sin(theta) - mu_r cos(theta)). The constant-torque model reaches the same
+    acceleration but cannot hold the sphere: it creeps down the slope."""
+    mu_r, r = 0.1, 0.05
+    th = math.radians(theta_deg)
+    assert (math.tan(th) < mu_r) == holds
+    rolling = Material("rolling_rock", 1.0e8, 0.35, 2700.0, 0.45, 0.35, mu_r)
+    travel = {}
+    for model in ("elastic_plastic", "constant_torque"):
+        t, v, _, x = _down_a_slope(th, rolling, model, 0.4, 0.6)
+        travel[model] = x[-1] - x[0]
+        if model == "elastic_plastic":
+            if holds:
+                assert abs(x[-1] - x[0]) < 1e-4 * r, x[-1] - x[0]
+                assert np.abs(v).max() < 1e-3 * math.sqrt(G * r)
+            else:
+                accel = np.polyfit(t, v, 1)[0]
+                expected = 5.0 / 7.0 * G * (math.sin(th) - mu_r * math.cos(th))
+                assert abs(accel / expected - 1) < 0.02, (accel, expected)
+    if holds:
+        # what the elastic spring adds: the constant torque lets it creep
+        assert travel["constant_torque"] > 100 * abs(travel["elastic_plastic"])
 
 
 def _case(name):

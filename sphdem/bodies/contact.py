@@ -17,7 +17,16 @@ the relative velocity of i's surface to j's at the contact point, v = v_n n + v_
            it slides the spring is reset to -F_t / k_t, Cundall & Strack 1979)
   rolling  'constant_torque': M_r = -mu_r R* F_n w / |w| for the relative angular velocity
            w = omega_i - omega_j (Zhou et al. 1999; Ai et al. 2011 model A), limited to
-           the torque that stops w within the step (it never reverses it); 'none'.
+           the torque that stops w within the step (it never reverses it);
+           'elastic_plastic' (Ai et al. 2011 model C): a rolling spring M_k -= k_r w_t dt
+           (w_t: w in the tangent plane; carried, like xi, as the history's columns 3:6,
+           and turned into the current tangent plane at its length), k_r = 2.25 k_n
+           mu_r^2 R*^2 with k_n the normal tangent stiffness (dF_n/d delta), capped at
+           |M_k| <= mu_r R* F_n; plus a damping -eta_r 2 sqrt(I_r k_r) w_t (I_r = I* + m* R*^2,
+           the rolling inertia about the contact point) while the spring
+           holds (none once it is fully mobilised), eta_r = ROLLING_DAMPING. Unlike the
+           constant torque it holds a grain at rest under a torque below the cap (a
+           sphere on a slope with tan(theta) < mu_r stays put); 'none'.
 The force -F_n n + F_t acts on i at the middle of the overlap, its opposite on j; torques
 about each centre of mass with minimum-image offsets across periodic axes.
 
@@ -68,7 +77,9 @@ PLANE, BOX, SPHERE, CYLINDER, MESH = 0, 1, 2, 3, 4  # wall primitives (kernel co
 NO_CONTACT, SPHERE_GRAIN, LEVELSET_GRAIN = -1, 0, 1   # grain contact geometry (kernel codes)
 WALL_KINDS = {"plane": PLANE, "box": BOX, "sphere": SPHERE, "cylinder": CYLINDER,
               "mesh": MESH}
-ROLLING = ("none", "constant_torque")
+ROLLING = ("none", "constant_torque", "elastic_plastic")
+ROLLING_DAMPING = 0.3   # eta_r of the elastic-plastic model: the value Ai et al. (2011) use
+HISTORY = 6             # per-contact history: tangential spring xi (0:3), rolling spring (3:6)
 BIG = 1e30
 
 
@@ -98,12 +109,13 @@ def _min_image(d, k, periodic, lo, hi):
 
 # -- the contact law ------------------------------------------------------------------
 @njit(cache=True)
-def contact_law(delta, n, vrel, vdrift, wrel, xi, mstar, rstar, istar, prop, law3d, rolling,
-                h, force, moment):
+def contact_law(delta, n, vrel, vdrift, wrel, wdrift, xi, mstar, rstar, istar, prop, law3d,
+                rolling, h, force, moment):
     """Force on i (`force`) and rolling moment on i (`moment`) of one contact; updates the
-    history `xi` in place by the tangential part of `vdrift` h (the relative motion over
-    the last drift); returns F_n. `vrel`: the relative velocity now (damping, friction).
-    prop = (E*, G*, alpha, c_t, mu, mu_r)."""
+    history `xi` (HISTORY long) in place by the tangential part of `vdrift` h (the relative
+    motion over the last drift) and, with the elastic-plastic rolling model, by `wdrift` h
+    (the relative rotation over it); returns F_n. `vrel`, `wrel`: the relative velocity
+    and angular velocity now (damping, friction). prop = (E*, G*, alpha, c_t, mu, mu_r)."""
     estar, gstar, alpha, ct, mu, mur = prop[0], prop[1], prop[2], prop[3], prop[4], prop[5]
     vn = _dot(vrel, n)
     if law3d:
@@ -111,10 +123,12 @@ def contact_law(delta, n, vrel, vdrift, wrel, xi, mstar, rstar, istar, prop, law
         root = math.sqrt(delta)
         fn = k * delta * root + alpha * math.sqrt(mstar * k) * math.sqrt(root) * vn
         kt = 8.0 * gstar * math.sqrt(rstar * delta)
+        kn = 1.5 * k * root
     else:
         k = 0.25 * math.pi * estar
         fn = k * delta + alpha * math.sqrt(mstar * k) * vn
         kt = 4.0 * gstar / estar * k
+        kn = k
     if fn < 0.0:
         fn = 0.0
     # the spring into the current tangent plane, at its length
@@ -149,7 +163,44 @@ def contact_law(delta, n, vrel, vdrift, wrel, xi, mstar, rstar, istar, prop, law
             m = min(mur * rstar * fn, w * istar / h)
             for d in range(3):
                 moment[d] = -m * wrel[d] / w
+    elif rolling == 2 and mur > 0.0:
+        _rolling_spring(n, wrel, wdrift, xi, kn * 2.25 * (mur * rstar) ** 2, mur * rstar * fn,
+                        istar + mstar * rstar * rstar, h, moment)
     return fn
+
+
+@njit(cache=True, inline="always")
+def _rolling_spring(n, wrel, wdrift, xi, kr, cap, inertia, h, moment):
+    """Elastic-plastic rolling moment (Ai et al. 2011 model C) into `moment`; the spring
+    is xi[3:6]. Rolling is the relative rotation in the tangent plane (twist excluded).
+    `inertia`: I* + m* R*^2, the rolling inertia about the contact point (Ai et al.'s
+    I_r, exact for a grain on a wall) that sets the critical damping 2 sqrt(I_r k_r)."""
+    old2 = xi[3] * xi[3] + xi[4] * xi[4] + xi[5] * xi[5]
+    mn = xi[3] * n[0] + xi[4] * n[1] + xi[5] * n[2]
+    new2 = 0.0
+    for d in range(3):
+        xi[3 + d] -= mn * n[d]
+        new2 += xi[3 + d] * xi[3 + d]
+    if new2 > 0.0:
+        scale = math.sqrt(old2 / new2)
+        for d in range(3):
+            xi[3 + d] *= scale
+    wn = _dot(wrel, n)
+    wdn = _dot(wdrift, n)
+    m2 = 0.0
+    for d in range(3):
+        xi[3 + d] -= kr * (wdrift[d] - wdn * n[d]) * h
+        m2 += xi[3 + d] * xi[3 + d]
+    if m2 > cap * cap:
+        # fully mobilised: the spring slides at the cap, no damping
+        scale = cap / math.sqrt(m2)
+        for d in range(3):
+            xi[3 + d] *= scale
+            moment[d] = xi[3 + d]
+    else:
+        c = ROLLING_DAMPING * 2.0 * math.sqrt(inertia * kr)
+        for d in range(3):
+            moment[d] = xi[3 + d] - c * (wrel[d] - wn * n[d])
 
 
 # -- walls ----------------------------------------------------------------------------
@@ -522,7 +573,7 @@ def wall_contacts(first_row, centre, vel, omega, vel_d, omega_d, radius, bound, 
                     delta = 0.0
                 if delta <= 0.0:
                     wall_on[g, w] = 0
-                    for d in range(3):
+                    for d in range(HISTORY):
                         wall_xi[g, w, d] = 0.0
                     continue
                 _cross(omega[b], arm, wxr)
@@ -532,7 +583,8 @@ def wall_contacts(first_row, centre, vel, omega, vel_d, omega_d, radius, bound, 
                 for d in range(3):
                     vdr[d] = (vel_d[b, d] + wxr[d] - wall_vel[w, d]) * mask3[d]
                 prop = table[mat[g] * nmat + wall_mat[w]]
-                fn = contact_law(delta, n, vrel, vdr, omega[b], wall_xi[g, w], 1.0 / inv_mass[g],
+                fn = contact_law(delta, n, vrel, vdr, omega[b], omega_d[b], wall_xi[g, w],
+                                 1.0 / inv_mass[g],
                                  radius[g], 1.0 / inv_inertia_s[g], prop, law3d, rolling, h, f, m)
                 wall_on[g, w] = 1
                 _cross(arm, f, tq)
@@ -635,12 +687,12 @@ def carry_history(old_start, old_partner, old_xi, old_on, start, partner, xi, on
     for i in prange(ng):
         for k in range(start[i], start[i + 1]):
             j = partner[k]
-            for d in range(3):
+            for d in range(HISTORY):
                 xi[k, d] = 0.0
             on[k] = 0
             for q in range(old_start[i], old_start[i + 1]):
                 if old_partner[q] == j:
-                    for d in range(3):
+                    for d in range(HISTORY):
                         xi[k, d] = old_xi[q, d]
                     on[k] = old_on[q]
                     break
@@ -753,6 +805,7 @@ def pair_contacts(first_row, start, partner, xi, on, centre, vel, omega, vel_d, 
         vrel = np.empty(3)
         vdr = np.empty(3)
         wrel = np.empty(3)
+        wdr = np.empty(3)
         f = np.empty(3)
         m = np.empty(3)
         work = np.empty((25, 9))
@@ -780,8 +833,9 @@ def pair_contacts(first_row, start, partner, xi, on, centre, vel, omega, vel_d, 
                 if delta <= 0.0 or dist == 0.0:
                     on[k] = 0
                     pair_fn[k] = 0.0
-                    for d in range(3):
+                    for d in range(HISTORY):
                         xi[k, d] = 0.0
+                    for d in range(3):
                         pair_force[k, d] = 0.0
                         pair_ti[k, d] = 0.0
                         pair_tj[k, d] = 0.0
@@ -793,6 +847,7 @@ def pair_contacts(first_row, start, partner, xi, on, centre, vel, omega, vel_d, 
                 for d in range(3):
                     vrel[d] = (vel[bi, d] + vi[d] - vel[bj, d] - vj[d]) * mask3[d]
                     wrel[d] = omega[bi, d] - omega[bj, d]
+                    wdr[d] = omega_d[bi, d] - omega_d[bj, d]
                 _cross(omega_d[bi], ai, vi)
                 _cross(omega_d[bj], aj, vj)
                 for d in range(3):
@@ -802,7 +857,7 @@ def pair_contacts(first_row, start, partner, xi, on, centre, vel, omega, vel_d, 
                 rstar = radius[i] * radius[j] / (radius[i] + radius[j])
                 istar = 1.0 / (inv_inertia_s[i] + inv_inertia_s[j])
                 prop = table[mat[i] * nmat + mat[j]]
-                pair_fn[k] = contact_law(delta, n, vrel, vdr, wrel, xi[k], mstar, rstar, istar,
+                pair_fn[k] = contact_law(delta, n, vrel, vdr, wrel, wdr, xi[k], mstar, rstar, istar,
                                          prop, law3d, rolling, h, f, m)
                 on[k] = 1
                 _cross(ai, f, vi)
@@ -1060,10 +1115,10 @@ class Contacts:
         b["contact_normal_force"] = np.zeros(nb)
         b["pair_start"] = np.zeros(ng + 1, np.int64)
         b["pair_partner"] = np.zeros(0, np.int64)
-        b["pair_xi"] = np.zeros((0, 3))
+        b["pair_xi"] = np.zeros((0, HISTORY))
         b["pair_on"] = np.zeros(0, np.uint8)
         b["pair_ref"] = np.full((ng, 3), np.inf)
-        b["wall_xi"] = np.zeros((ng, max(nw, 1), 3))
+        b["wall_xi"] = np.zeros((ng, max(nw, 1), HISTORY))
         b["wall_on"] = np.zeros((ng, max(nw, 1)), np.uint8)
         b["wall_shift"] = np.zeros((max(nw, 1), 3))
         self._pair_work(0)
@@ -1092,7 +1147,7 @@ class Contacts:
         np.cumsum(self.counts, out=start[1:])
         partner = np.zeros(int(start[-1]), np.int64)
         candidate_pairs(*args, partner, True)
-        xi = np.zeros((partner.size, 3))
+        xi = np.zeros((partner.size, HISTORY))
         on = np.zeros(partner.size, np.uint8)
         carry_history(b["pair_start"], b["pair_partner"], b["pair_xi"], b["pair_on"], start,
                       partner, xi, on)

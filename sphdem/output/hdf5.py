@@ -86,5 +86,18 @@ def read_checkpoint(path):
             raise ValueError(f"{path} is not an sphdem checkpoint ({FORMAT})")
         arrays = {k: np.array(v) for k, v in f["arrays"].items()}
         bodies = {k: np.array(v) for k, v in f["bodies"].items()} if "bodies" in f else {}
+        _widen_contact_history(bodies)
         return (arrays, float(f.attrs["time"]), int(f.attrs["step"]),
                 json.loads(f.attrs["bookkeeping"]), bodies)
+
+
+def _widen_contact_history(bodies):
+    """Checkpoints written before the rolling spring held 3 history columns per contact
+    (the tangential spring); the contact kernels read 6 (contact.HISTORY): pad with a
+    rolling spring at rest, so such a run continues."""
+    from ..bodies.contact import HISTORY
+    for key in ("pair_xi", "wall_xi"):
+        xi = bodies.get(key)
+        if xi is not None and xi.shape[-1] < HISTORY:
+            pad = [(0, 0)] * (xi.ndim - 1) + [(0, HISTORY - xi.shape[-1])]
+            bodies[key] = np.pad(xi, pad)
