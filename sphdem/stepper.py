@@ -146,6 +146,7 @@ class Stepper:
         self.press = np.zeros(n)
         self.inv_rho = np.ones(n)
         self.acc = np.zeros((n, dim))
+        self.moment = np.zeros((n, 3))      # solids: laminar lever-arm moment (interaction.py)
         self.drho = np.zeros(n)
         self.gradc = np.zeros((n, dim))
         self.divr = np.zeros(n)
@@ -250,6 +251,7 @@ class Stepper:
                 self.near, nf, a["kind"], WALL_MDBC, self.active, self.active_mdbc)
             # solids out of reach get no force and no density rate this step
             self.acc[nf:] = 0.0
+            self.moment[nf:] = 0.0
             self.drho[nf:] = 0.0
         self.rates_fresh = False
         self.timings["neighbours"] += time.perf_counter() - t0
@@ -295,13 +297,15 @@ class Stepper:
             self.chunk_max = np.zeros((bounds.size - 1, 2))
         self._pair(a["pos"], a["vel"], a["vel_visc"], a["rho"], self.inv_rho, self.press, a["mass"],
                    a["kind"], nf, self.active, bounds, self.fluid_start, self.solid_start,
-                   g.stencil, self._pair_params, self.acc, self.drho, self.gradc, self.divr,
+                   g.stencil, self._pair_params, self.acc, self.moment, self.drho, self.gradc,
+                   self.divr,
                    self.work, self.chunk_max)
         self.force_evaluations += 1
         self.rates_fresh = True
         self.timings["interaction"] += time.perf_counter() - t0
         if self.has_grains:
-            self.bodies.sum_forces(self.active, self._chunks(self.n_active), self.acc)
+            self.bodies.sum_forces(self.active, self._chunks(self.n_active), self.acc,
+                                   self.moment)
 
     def time_step(self):
         """dt = C_CFL min(dt1, dt2, dt3) (supplement S.3-S.4); records the limiter."""

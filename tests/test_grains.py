@@ -91,6 +91,7 @@ def test_force_torque_reduction_matches_numpy(dim):
     periodic[0] = True
     pos = rng.random((n, dim))
     acc = rng.normal(size=(n, dim))
+    moment = rng.normal(size=(n, 3)) * 0.1      # the laminar lever-arm moments
     mass = rng.random(n) + 0.5
     body = rng.integers(0, nb, n).astype(np.int32)
     centre = rng.random((nb, 3))
@@ -103,12 +104,12 @@ def test_force_torque_reduction_matches_numpy(dim):
         bounds = np.linspace(0, items.size, threads + 1).round().astype(np.int64)
         buf = np.zeros((threads, nb, 7))
         force, torque, wet = np.zeros((nb, 3)), np.zeros((nb, 3)), np.zeros(nb)
-        sum_forces(items, bounds, body, pos, acc, mass, centre, periodic, lo, hi, normal_body,
-                   surface2, buf, force, torque, wet)
+        sum_forces(items, bounds, body, pos, acc, moment, mass, centre, periodic, lo, hi,
+                   normal_body, surface2, buf, force, torque, wet)
         surface = (normal_body[items] ** 2).sum(axis=1) < surface2
         assert np.array_equal(wet, np.bincount(body[items][surface], minlength=nb))
-        f_ref, t_ref = numpy_force_torque(body[items], pos[items], acc[items], mass[items],
-                                          centre, periodic, lo, hi, nb)
+        f_ref, t_ref = numpy_force_torque(body[items], pos[items], acc[items], moment[items],
+                                          mass[items], centre, periodic, lo, hi, nb)
         assert np.abs(force - f_ref).max() < 1e-12 * np.abs(f_ref).max()
         assert np.abs(torque - t_ref).max() < 1e-12 * np.abs(t_ref).max()
 
@@ -200,14 +201,42 @@ def test_neutral_disk_stays_put():
 @pytest.mark.parametrize("n_radius", [5, 8])
 def test_free_disk_spins_in_shear(case, run_case, n_radius):
     """A free, neutrally buoyant disk at the centre of plane Couette flow spins at G/2
-    (Stokes). Measured omega / (G/2) = 0.898 (a = 5 dp), 0.940 (8), 0.938 (12): converged
-    ~6 % low, not the issue's 3 %; asserted within 12 % (5 dp) and 8 % (8 dp). Without the
-    laminar term's missing rigid-rotation torque (stepper: -2 mu V omega) it spun at
-    1.72 x G/2."""
+    (Stokes). Measured omega / (G/2) over t = 7-10 a^2/nu: 0.976 (a = 5 dp), 0.985 (8),
+    0.967 (12); before the laminar lever arm moved to the pair's midpoint
+    (fluid/interaction.py) 0.898, 0.940, 0.938. Asserted within the issue's 3 % at 8 dp
+    and 4 % at 5 dp. Without the laminar term's missing rigid-rotation torque (stepper:
+    -2 mu V omega) it spun at 1.72 x G/2."""
     summary, _ = run_case(case("disk_in_shear_2d"), {"n_radius": n_radius})
-    tolerance = {5: 0.12, 8: 0.08}[n_radius]
+    tolerance = {5: 0.04, 8: 0.03}[n_radius]
     assert summary["omega_rel_error"] < tolerance, summary["omega_ratio"]
     assert summary["drift"] < 0.5
+
+
+def test_corotating_fluid_exerts_no_torque():
+    """Fluid and disk turning together as one rigid body (t = 0, a = 8 dp, belts far off):
+    no viscous stress, so no torque. The laminar pair force is not central, so this
+    checks where its lever arm is taken: at the pair's midpoint (fluid/interaction.py)
+    the torque is 0.013 (a/dp = 8; 0.005 at 5, 0.001 at 16) of 4 pi mu a^2 omega; at the
+    solid particle it was -0.044 (-0.088, -0.028). Asserted below 0.03."""
+    a, nu, w = 1e-3, 1e-6, 0.01
+    dp = a / 8
+    side = 64 * dp
+    s = Scene(dim=2, dp=dp, gravity=(0, 0, 0), fluid=Fluid(rho0=1000.0, nu=nu))
+    s.set_periodic("x", 0.0, side)
+    c = 0.5 * side
+    s.add_fluid(Box((0, 0, 0), (side, 0, side)),
+                velocity=lambda x: np.stack([w * (x[:, 2] - c), 0 * x[:, 0], -w * (x[:, 0] - c)],
+                                            1))
+    s.add_wall(Plane((0, 0, 0), (0, 0, 1), (0, 0, 0), (side, 0, 0)), name="bottom")
+    s.add_wall(Plane((0, 0, side), (0, 0, -1), (0, 0, side), (side, 0, side)), name="top")
+    s.add_grain(shapes.Disk(a), density=1000.0, position=(c, 0, c), name="g",
+                motion="prescribed", angular_velocity=(0, w, 0))
+    s.velocity_scale = 4 * a * w
+    params, state, _ = build(s)
+    Stepper(params, state).step()
+    row = np.flatnonzero(state.bodies["rigid"] > 0)[0]
+    torque = state.bodies["torque"][row, 1] / (4 * math.pi * 1000 * nu * a * a * w)
+    assert abs(torque) < 0.03, torque
 
 
 def test_rotating_disk_torque_is_the_full_viscous_torque():

@@ -15,11 +15,13 @@ from ..neighbours import min_image
 
 
 @njit(cache=True, parallel=True)
-def body_force_torque(items, bounds, body, pos, acc, mass, centre, periodic, lo, hi,
+def body_force_torque(items, bounds, body, pos, acc, moment, mass, centre, periodic, lo, hi,
                       normal_body, surface2, buf):
     """buf[c, b] = (F, T, wetted surface particles) of body b (lab 3-vectors) summed over
-    the solid particles items[bounds[c] : bounds[c+1]]; periodic, lo, hi per array
-    column; a particle is on the surface where |normal_body|^2 < surface2."""
+    the solid particles items[bounds[c] : bounds[c+1]]; `moment` (lab 3-vectors) is each
+    particle's torque beyond (r - X) x m a (the laminar lever-arm shift of the pair pass);
+    periodic, lo, hi per array column; a particle is on the surface where
+    |normal_body|^2 < surface2."""
     dim = pos.shape[1]
     for c in prange(bounds.size - 1):
         buf[c, :, :] = 0.0
@@ -40,9 +42,9 @@ def body_force_torque(items, bounds, body, pos, acc, mass, centre, periodic, lo,
             buf[c, b, 0] += f0
             buf[c, b, 1] += f1
             buf[c, b, 2] += f2
-            buf[c, b, 3] += r1 * f2 - r2 * f1
-            buf[c, b, 4] += r2 * f0 - r0 * f2
-            buf[c, b, 5] += r0 * f1 - r1 * f0
+            buf[c, b, 3] += r1 * f2 - r2 * f1 + moment[i, 0]
+            buf[c, b, 4] += r2 * f0 - r0 * f2 + moment[i, 1]
+            buf[c, b, 5] += r0 * f1 - r1 * f0 + moment[i, 2]
             n2 = 0.0
             for k2 in range(dim):
                 n2 += normal_body[i, k2] * normal_body[i, k2]
@@ -69,17 +71,17 @@ def reduce_chunks(buf, force, torque, wet):
             torque[b, d] = t
 
 
-def sum_forces(items, bounds, body, pos, acc, mass, centre, periodic, lo, hi, normal_body,
-               surface2, buf, force, torque, wet):
+def sum_forces(items, bounds, body, pos, acc, moment, mass, centre, periodic, lo, hi,
+               normal_body, surface2, buf, force, torque, wet):
     """Per-body fluid force and torque into `force`, `torque` (nb, 3), and the count of
     wetted surface particles into `wet` (nb)."""
-    body_force_torque(items, bounds, body, pos, acc, mass, centre, periodic, lo, hi,
+    body_force_torque(items, bounds, body, pos, acc, moment, mass, centre, periodic, lo, hi,
                       normal_body, surface2, buf)
     reduce_chunks(buf, force, torque, wet)
     return force, torque
 
 
-def numpy_force_torque(body, pos, acc, mass, centre, periodic, lo, hi, n_bodies):
+def numpy_force_torque(body, pos, acc, moment, mass, centre, periodic, lo, hi, n_bodies):
     """The same sums, by plain numpy over all given particles (the reference the tests
     compare the compiled pass with)."""
     dim = pos.shape[1]
@@ -93,7 +95,7 @@ def numpy_force_torque(body, pos, acc, mass, centre, periodic, lo, hi, n_bodies)
             length = hi[k] - lo[k]
             d[:, k] -= length * np.round(d[:, k] / length)
     r[:, cols] = d
-    t = np.cross(r, f)
+    t = np.cross(r, f) + moment
     force = np.zeros((n_bodies, 3))
     torque = np.zeros((n_bodies, 3))
     np.add.at(force, body, f)

@@ -100,7 +100,7 @@ class RigidBodies:
         if self.move:
             table[self.moving] = self.state.bodies["vel"][self.moving][:, self.cols]
 
-    def sum_forces(self, active, chunks, acc):
+    def sum_forces(self, active, chunks, acc, moment):
         """The fluid's force and torque on every body into the table, from the solids
         `active` (the pair pass's accelerations `acc`), plus the rigid-rotation torque
         the laminar term misses (module docstring)."""
@@ -109,7 +109,7 @@ class RigidBodies:
         g = self.grid
         if self.force_buf.shape[0] != chunks.size - 1:
             self.force_buf = np.zeros((chunks.size - 1, self.n, 7))
-        sum_forces(active, chunks, a["wall_id"], a["pos"], acc, a["mass"], b["centre"],
+        sum_forces(active, chunks, a["wall_id"], a["pos"], acc, moment, a["mass"], b["centre"],
                    g.periodic, g.lo, g.hi, a["normal_body"], self.surface2, self.force_buf,
                    b["force"], b["torque"], self.wet)
         if self.spin_drag is not None:

@@ -18,6 +18,13 @@ exactly opposite to what the body exerts on the fluid (except with the renormali
 laminar operator, whose per-particle factor on the fluid side breaks that symmetry by the
 factor's deviation from 1, ~1 %).
 
+Torque on a solid: the laminar pair force is along w_ab, not r_ab, so where along the
+pair it acts matters. Applied at the solid particle (inside the body) the torque of a
+rigidly co-rotating fluid comes out 6-18 % short at a/dp = 16-5, an O(h/a) error in the
+lever arm. The pair pass therefore also returns, per solid particle, the laminar moment
+-m_a/2 sum_b vf r_ab x w_ab that moves each pair's lever arm to its midpoint, the
+surface between the two particles (bodies/coupling.py adds it to the body's torque).
+
 The laminar term takes its own regulariser eta2_visc (in units of h^2): with the usual
 eta^2 = 0.01 h^2 it underestimates the Laplacian of a parabolic profile by 2.0 % at any
 resolution, which alone caps Poiseuille accuracy at 2 %; particles never come closer than
@@ -134,6 +141,12 @@ def neighbour_sums(a_fluid, b_fluid, flags, k, pa_, sums, b0, b1, sx, sy, sz,
         lx += vf * wx
         ly += vf * wy
         lz += vf * wz
+        if not a_fluid and laminar:
+            # a solid's laminar moment sum_b vf r_ab x w_ab (in the grad C slots, which
+            # solids do not use): the lever-arm shift to the pair's midpoint (module doc)
+            gcx += vf * (ry * wz - rz * wy)
+            gcy += vf * (rz * wx - rx * wz)
+            gcz += vf * (rx * wy - ry * wx)
         if a_fluid:
             if shifting:
                 gcx += volb * fab * rx
@@ -161,16 +174,18 @@ def pair_pass(variant):
     flags = (three_d, bool(variant.laminar), bool(variant.artificial),
              variant.diffusion != "none", variant.diffusion == "fourtakas",
              bool(variant.shifting), bool(variant.renormalised))
+    laminar = flags[1]
     shifting = flags[5]
     renormalised = flags[6]
 
     @njit(cache=True, parallel=True, fastmath=FASTMATH)
     def pair_kernel(pos, vel, vel_visc, rho, inv_rho, press, mass, kind, n_fluid, active,
-                    bounds, fluid_start, solid_start, st, prm, acc, drho, gradc, divr, work,
-                    chunk_max):
+                    bounds, fluid_start, solid_start, st, prm, acc, moment, drho, gradc, divr,
+                    work, chunk_max):
         """Items [0, n_fluid) are the fluid particles, items n_fluid + k the solid
         active[k]; chunk c (one per thread) takes items bounds[c] .. bounds[c+1] - 1.
-        Writes acc, drho (and gradc, divr with shifting) of every item, work[item] = the
+        Writes acc, drho (and gradc, divr with shifting) of every item, the laminar
+        lever-arm moment (lab x, y, z) of every solid item into `moment`, work[item] = the
         candidates it visited, chunk_max[c] = (max fluid |a|^2, max time-step factor)."""
         h = prm.h
         alpha = wendland_alpha(h, dim)
@@ -256,6 +271,11 @@ def pair_pass(variant):
                 az = sums[2] + sums[12]
                 cont = sums[3]
                 work[item] = visited
+                if laminar:
+                    half_m = -0.5 * mass[a]
+                    moment[a, 0] = half_m * sums[5]
+                    moment[a, 1] = half_m * sums[6]
+                    moment[a, 2] = half_m * sums[7]
                 acc[a, 0] = ax
                 acc[a, iz] = az
                 if three_d:
