@@ -1,8 +1,10 @@
 """Fluid -> body coupling: the force and torque the fluid exerts on each body, summed from
 its boundary particles (METHOD.md section 8): F = sum_k m_k a_k, T = sum_k (r_k - X) x
-m_k a_k, with a_k the pair-pass acceleration of solid particle k, which holds only the
-pair forces of its fluid neighbours (pressure and viscosity) and is exactly opposite to
-what it exerts on them. r_k - X takes the minimum image across periodic axes.
+m_k a_k + M_k, with a_k the pair-pass acceleration of solid particle k, which holds only
+the pair forces of its fluid neighbours (pressure and viscosity) and is exactly opposite
+to what it exerts on them, and M_k the pass's laminar moment that moves each (non-central)
+laminar pair force's lever arm from r_k to the pair's midpoint (fluid/interaction.py).
+r_k - X takes the minimum image across periodic axes.
 
 One parallel pass over the solids with fluid in reach; each thread sums into its own row
 of a (threads, bodies, 7) buffer, reduced afterwards (no atomics, no Python loop). The
