@@ -34,7 +34,8 @@ PARAMS = {
     "t_visc": (10.0, "end time in units of a^2 / nu (0: two Jeffery periods for the ellipse)"),
     "average": (0.3, "fraction of the run at its end over which the spin is averaged"),
     "viscosity": ("laminar", "viscosity model"),
-    "shifting": ("none", "shifting model"),
+    "shifting": ("lind", "shifting model (without it the sheared particle lattice "
+                          "disorders: the disk's spin falls 6 % between t = 9 and 20 a^2/nu)"),
     "frames": (10, "number of output frames"),
 }
 CASE_NAME = "disk_in_shear_2d"

@@ -201,11 +201,12 @@ def test_neutral_disk_stays_put():
 @pytest.mark.parametrize("n_radius", [5, 8])
 def test_free_disk_spins_in_shear(case, run_case, n_radius):
     """A free, neutrally buoyant disk at the centre of plane Couette flow spins at G/2
-    (Stokes). Measured omega / (G/2) over t = 7-10 a^2/nu: 0.976 (a = 5 dp), 0.985 (8),
-    0.967 (12); before the laminar lever arm moved to the pair's midpoint
-    (fluid/interaction.py) 0.898, 0.940, 0.938. Asserted within the issue's 3 % at 8 dp
-    and 4 % at 5 dp. Without the laminar term's missing rigid-rotation torque (stepper:
-    -2 mu V omega) it spun at 1.72 x G/2."""
+    (Stokes). Measured omega / (G/2) over t = 7-10 a^2/nu with Lind shifting (the case's
+    default): 0.974 (a = 5 dp), 0.978 (8), 0.958 (12); without shifting 0.976, 0.985,
+    0.967, falling later as the sheared lattice disorders; before the laminar lever arm
+    moved to the pair's midpoint (fluid/interaction.py) 0.898, 0.940, 0.938. Asserted
+    within the issue's 3 % at 8 dp and 4 % at 5 dp. Without the laminar term's missing
+    rigid-rotation torque (stepper: -2 mu V omega) it spun at 1.72 x G/2."""
     summary, _ = run_case(case("disk_in_shear_2d"), {"n_radius": n_radius})
     tolerance = {5: 0.04, 8: 0.03}[n_radius]
     assert summary["omega_rel_error"] < tolerance, summary["omega_ratio"]
