@@ -236,24 +236,37 @@ def test_dry_gas_conserves_momentum_and_finds_every_pair():
     assert set(zip(i.tolist(), j.tolist())) <= listed
 
 
-def test_restart_continues_bit_for_bit(tmp_path):
-    """Disks bouncing in a tank under gravity: a run restarted from its checkpoint ends
-    in exactly the state of an uninterrupted one, contact histories included."""
-    from sphdem.run import Simulation
+def _bouncing_tank(t_end):
+    s = Scene(dim=2, dp=0.01, gravity=(0, 0, -G))
+    s.add_wall(Tank((0, 0, 0), (0.5, 0, 0.5)), name="tank", material=SOFT)
+    for k in range(4):
+        s.add_grain(Disk(0.05), material=SOFT, position=(0.08 + 0.11 * k, 0, 0.06 + 0.04 * k),
+                    velocity=(0.3 * (-1) ** k, 0, 0), name=f"g{k}")
+    s.t_end, s.output_interval = t_end, 0.05
+    return s
 
-    def scene(t_end):
-        s = Scene(dim=2, dp=0.01, gravity=(0, 0, -G))
-        s.add_wall(Tank((0, 0, 0), (0.5, 0, 0.5)), name="tank", material=SOFT)
-        for k in range(4):
-            s.add_grain(Disk(0.05), material=SOFT, position=(0.08 + 0.11 * k, 0, 0.06 + 0.04 * k),
-                        velocity=(0.3 * (-1) ** k, 0, 0), name=f"g{k}")
-        s.t_end, s.output_interval = t_end, 0.05
-        return s
+
+@pytest.mark.parametrize("old_history", [False, True])
+def test_restart_continues_bit_for_bit(tmp_path, old_history):
+    """Disks bouncing in a tank under gravity: a run restarted from its checkpoint ends
+    in exactly the state of an uninterrupted one, contact histories included; also from
+    a checkpoint in the older format whose contacts carry only the tangential spring (3
+    history columns: the restart pads the rolling spring)."""
+    import h5py
+    from sphdem.run import Simulation
+    scene = _bouncing_tank
 
     full = Simulation(scene(0.2), out=str(tmp_path / "full"), progress=False, write_vtk=False)
     full.run()
     half = Simulation(scene(0.1), out=str(tmp_path / "half"), progress=False, write_vtk=False)
     half.run()
+    if old_history:
+        with h5py.File(tmp_path / "half" / "checkpoint.h5", "r+") as f:
+            for key in ("pair_xi", "wall_xi"):
+                xi = f["bodies"][key][...]
+                assert not xi[..., 3:].any()
+                del f["bodies"][key]
+                f["bodies"][key] = xi[..., :3]
     rest = Simulation(scene(0.2), out=str(tmp_path / "rest"), progress=False, write_vtk=False)
     rest.run(restart=str(tmp_path / "half"))
     a, b = full.stepper.state.bodies, rest.stepper.state.bodies
