@@ -10,7 +10,7 @@ from .bodies import rigid
 from .bodies.contact import BIG, contact_setup
 from .bodies.levelset import levelset_of
 from .bodies.materials import material as make_material
-from .bodies.shapes import _Round, check_resolvable, grain_particles
+from .bodies.shapes import _Round, boundary_particles, check_resolvable
 from .fluid.eos import density_from_pressure, tait_b
 from .geometry import SceneError, fill_region, project, wall_particles
 from .kinds import FLUID, WALL_DBC, WALL_MDBC
@@ -199,6 +199,8 @@ def build(scene):
     vel = np.concatenate([fvel, np.zeros((n_w, dim))])
     rho = np.concatenate([rho_f, rho_w])
     mass = np.full(n_f + n_w, fluid.rho0 * dp ** dim)
+    if grains is not None:      # a grain particle carries its share of the grain's shell
+        mass[n_f + n_w - len(grains["pos"]):] = fluid.rho0 * grains["volume"]
     kind = np.concatenate([np.full(n_f, FLUID, np.int8), wkind])
     wall_id = np.concatenate([np.full(n_f, -1, np.int32), wid])
     normal = np.concatenate([np.zeros((n_f, dim)), wnorm])
@@ -299,7 +301,7 @@ def _build_grains(scene, origin):
     depth = int(math.ceil(2.0 * scene.h / dp - 1e-9)) * dp   # the walls' 2h cover
     cols = rigid.lab_columns(dim)
     out = {"list": [], "pos": [], "normal": [], "offset": [], "normal_body": [], "body": [],
-           "kind": [], "slip": []}
+           "kind": [], "slip": [], "volume": []}
     start = 0
     for i, g in enumerate(scene.grains):
         where = f"grain '{g.name}'"
@@ -325,7 +327,7 @@ def _build_grains(scene, origin):
         rigid.rotations(q[None], R)
         R2 = R[0][np.ix_(cols, cols)]           # the in-plane block in 2D
         centre = project(g.position, dim)
-        offset, normal_body = grain_particles(shape, dp, depth)
+        offset, normal_body, volume = boundary_particles(shape, dp, depth, scene.grain_layout)
         pos = centre + offset @ R2.T
         com = np.asarray(com, float)
 
@@ -341,12 +343,13 @@ def _build_grains(scene, origin):
         out["pos"].append(pos)
         out["normal"].append(normal_body @ R2.T)
         out["offset"].append(offset)
+        out["volume"].append(volume)
         out["normal_body"].append(normal_body)
         out["body"].append(np.full(len(pos), i, np.int32))
         out["kind"].append(np.full(len(pos), WALL_MDBC if g.model == "mdbc" else WALL_DBC,
                                    np.int8))
         out["slip"].append(np.full(len(pos), 1 if g.slip == "noslip" else 0, np.uint8))
-    for k in ("pos", "normal", "offset", "normal_body", "body", "kind", "slip"):
+    for k in ("pos", "normal", "offset", "normal_body", "body", "kind", "slip", "volume"):
         out[k] = np.concatenate(out[k])
     return out
 

@@ -57,6 +57,15 @@ REGISTRY = {
         "mdbc": Model("mdbc", "modified DBC: density and velocity from mirrored ghost nodes",
                       "English et al. 2022 Comp. Part. Mech. 9:1"),
     },
+    "grain_layout": {
+        "layered": Model("layered", "disks and spheres: boundary particles in rings (shells) "
+                         "along the surface, each with its exact share of the layer's area; "
+                         "other shapes: the lattice", "sphdem.bodies.shapes"),
+        "lattice": Model("lattice", "boundary particles on the (i + 1/2) dp lattice inside "
+                         "the shape (the hole they tile is N dp^2, not the shape's area: "
+                         "+3.4 % buoyancy on a disk of 4 or 8 dp radius)",
+                         "sphdem.bodies.shapes"),
+    },
     "motion": {
         "free": Model("free", "rigid grain moved by the fluid's force and torque and gravity "
                       "(Newton-Euler with quaternions)", "METHOD.md section 8"),
@@ -99,7 +108,7 @@ REGISTRY = {
 DEFAULTS = {"viscosity": "laminar", "diffusion": "fourtakas", "shifting": "none",
             "integrator": "symplectic",
             "wall": "mdbc", "slip": "noslip", "motion": "free", "contacts": "hertz_mindlin",
-            "rolling_resistance": "none"}
+            "rolling_resistance": "none", "grain_layout": "layered"}
 
 
 def check(category, name, where=None):

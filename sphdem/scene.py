@@ -171,6 +171,8 @@ class Scene:
         # contacts between grains and with walls (bodies/contact.py, METHOD.md section 9)
         self.contacts = models.DEFAULTS["contacts"]
         self.rolling_resistance = models.DEFAULTS["rolling_resistance"]
+        # how grains' boundary particles are laid out: 'layered' (disks, spheres) or 'lattice'
+        self.grain_layout = models.DEFAULTS["grain_layout"]
         self.default_material = "limestone"   # of grains and walls that name none
         self.contact_steps = 20         # contact time steps per Hertz contact time
         self.contact_impact_speed = None   # m/s the contact step is set for; None: estimated
@@ -439,6 +441,7 @@ class Scene:
             self._validate_grain(g)
         models.check("contacts", self.contacts, "contacts")
         models.check("rolling_resistance", self.rolling_resistance, "rolling_resistance")
+        models.check("grain_layout", self.grain_layout, "grain_layout")
         from .bodies.materials import material
         material(self.default_material)
         for w in self.walls:

@@ -7,7 +7,8 @@ import pytest
 import trimesh
 
 from sphdem.bodies.shapes import (Disk, Ellipse, Ellipsoid, MeshGrain, Polygon, Sphere,
-                                  boulder, check_resolvable, grain_particles)
+                                  boulder, boundary_particles, check_resolvable,
+                                  grain_particles, layered_particles)
 from sphdem.geometry import SceneError
 
 GEOM = os.path.join(os.path.dirname(__file__), "..", "geometry")
@@ -217,6 +218,44 @@ def test_disk_particles_fill_a_ring_not_the_area():
     assert len(off) == pytest.approx(ring, rel=0.15)
     assert len(off) < 0.1 * np.pi * r ** 2 / dp ** 2
     assert np.linalg.norm(off, axis=1).min() >= r - depth - 1e-12
+
+
+@pytest.mark.parametrize("shape", [Disk(0.04), Disk(0.025), Sphere(0.04), Sphere(0.1)],
+                         ids=lambda s: s.describe())
+def test_layered_particles_tile_the_shell_exactly(shape):
+    """Layered disk and sphere particles: their areas (volumes) add up to the shell's
+    exactly (1e-12), so the hole the grain makes in the fluid is the shape's own; each
+    layer sits at the middle of its shell with |normal| / 2 = its depth and the ghost at
+    the mirror point outside; particles of a layer are evenly spread (the layer's centroid
+    within 2 % of its radius of the centre)."""
+    dp, depth = 0.01, 0.03
+    off, nrm, vol = layered_particles(shape, dp, depth)
+    a, dim = shape.radius, shape.dim
+    r = np.linalg.norm(off, axis=1)
+    inner = max(a - 3 * dp, 0.0)
+    shell = (np.pi * (a ** 2 - inner ** 2) if dim == 2
+             else 4.0 / 3.0 * np.pi * (a ** 3 - inner ** 3))
+    assert vol.sum() == pytest.approx(shell, rel=1e-12)
+    assert np.all(vol > 0) and np.all(vol < 1.6 * dp ** dim)
+    np.testing.assert_allclose(np.linalg.norm(nrm, axis=1) / 2, a - r, rtol=1e-12)
+    np.testing.assert_allclose(shape.signed_distance(off + nrm), a - r, atol=1e-12)
+    for radius in np.unique(np.round(r, 12)):
+        ring = np.abs(r - radius) < 1e-9
+        if radius > 0:
+            assert np.linalg.norm(off[ring].mean(axis=0)) < 0.02 * radius
+            assert (a - radius) / dp == pytest.approx(round((a - radius) / dp - 0.5) + 0.5)
+
+
+def test_boundary_particles_layout_by_shape():
+    """'layered' applies to disks and spheres; an ellipse keeps the lattice (dp^2 each),
+    as does layout='lattice'."""
+    dp, depth = 0.01, 0.03
+    off, _, vol = boundary_particles(Ellipse(0.1, 0.05), dp, depth, "layered")
+    ref, _ = grain_particles(Ellipse(0.1, 0.05), dp, depth)
+    np.testing.assert_array_equal(off, ref)
+    assert np.all(vol == dp ** 2)
+    off, _, vol = boundary_particles(Disk(0.1), dp, depth, "lattice")
+    np.testing.assert_array_equal(off, grain_particles(Disk(0.1), dp, depth)[0])
 
 
 def test_grain_particles_empty_and_lattice_symmetry():

@@ -17,7 +17,17 @@ so that the tensor is invertible (those entries have no physical meaning in 2D).
 
 `grain_particles` gives the grain's boundary particles (lattice points in a shell of the
 given depth under the surface) relative to the centre of mass, with their mDBC ghost vectors
-(English et al. 2022); `check_resolvable` refuses grains under 4 dp across.
+(English et al. 2022); `layered_particles` the same shell for disks and spheres as rings
+(shells) that follow the surface, each particle carrying its exact share of the layer's
+area (volume); `boundary_particles` picks the layout by name. `check_resolvable` refuses
+grains under 4 dp across.
+
+Why layers: the fluid sees a grain through its particles, so the hole the grain makes in
+the fluid is the region its particles tile. Lattice points inside a circle tile N dp^2,
+not pi a^2 (a disk of radius 4 dp or 8 dp holds 52 or 208 points of the (i + 1/2) dp
+lattice: 3.45 % too many), and a submerged disk then feels 3.4 % more buoyancy than
+rho g A, whatever the resolution. Rings of the annuli's exact area make the hole the disk:
+the same disk feels rho g A within 0.4 % at a/dp = 4 and 8 (tests/test_grains.py).
 
 Sources: polygon area, centroid and second moments by Green's theorem (Steger 1996, "On the
 calculation of arbitrary moments of polygons", TR FGBV-96-05, TU Muenchen); point-ellipse
@@ -531,6 +541,68 @@ def grain_particles(shape, dp, depth):
                          f"depth={depth:g}; the grain is smaller than the particle spacing")
     com = shape.mass_properties(1.0)[1]
     return p - com, 2.0 * (cp - p)
+
+
+GOLDEN_ANGLE = np.pi * (3.0 - np.sqrt(5.0))
+
+
+def _sphere_points(n, twist):
+    """n nearly uniform unit vectors (a Fibonacci spiral, turned by `twist` radians)."""
+    i = np.arange(n) + 0.5
+    z = 1.0 - 2.0 * i / n
+    rho = np.sqrt(np.maximum(1.0 - z * z, 0.0))
+    phi = GOLDEN_ANGLE * i + twist
+    return np.stack([rho * np.cos(phi), rho * np.sin(phi), z], axis=1)
+
+
+def layered_particles(shape, dp, depth):
+    """Boundary particles of a Disk or Sphere in layers that follow its surface: layer k
+    is the shell between depths k dp and (k + 1) dp (the core, where it is reached, the
+    last), its particles on the sphere (circle) through the shell's middle, as many as
+    round(shell measure / dp^dim), equally spaced (2D; staggered by half a spacing from
+    layer to layer) or on a Fibonacci spiral (3D), each with the measure shell / count.
+    Layers whose middle is deeper than `depth` are left out (the interior pays nothing).
+    Returns (offsets, normals, volumes) as `grain_particles`, plus each particle's area
+    (2D) or volume (3D)."""
+    dp = _positive("dp", dp)
+    depth = _positive("depth", depth)
+    if not isinstance(shape, _Round):
+        raise SceneError(f"{shape.describe()}: layered boundary particles exist for Disk and "
+                         f"Sphere; use the lattice layout for other shapes")
+    a, dim = shape.radius, shape.dim
+    offsets, normals, volumes = [], [], []
+    k = 0
+    while (k + 0.5) * dp <= depth + 1e-9 * dp and a - k * dp > 0.0:
+        outer, inner = a - k * dp, max(a - (k + 1) * dp, 0.0)
+        if dim == 2:
+            measure = np.pi * (outer ** 2 - inner ** 2)
+        else:
+            measure = 4.0 / 3.0 * np.pi * (outer ** 3 - inner ** 3)
+        count = max(int(round(measure / dp ** dim)), 1)
+        r = 0.5 * (outer + inner) if count > 1 else 0.0
+        if dim == 2:
+            t = 2.0 * np.pi * (np.arange(count) + 0.5 * (k % 2)) / count
+            unit = np.stack([np.cos(t), np.sin(t)], axis=1)
+        else:
+            unit = _sphere_points(count, k * GOLDEN_ANGLE) if count > 1 else np.eye(3)[:1]
+        offsets.append(r * unit)
+        normals.append(2.0 * (a - r) * unit)
+        volumes.append(np.full(count, measure / count))
+        k += 1
+    if not offsets:
+        raise SceneError(f"{shape.describe()}: no boundary particle at dp={dp:g}, "
+                         f"depth={depth:g}; the grain is smaller than the particle spacing")
+    return np.concatenate(offsets), np.concatenate(normals), np.concatenate(volumes)
+
+
+def boundary_particles(shape, dp, depth, layout="layered"):
+    """(offsets, normals, volumes) of a grain's boundary particles: 'layered' for disks
+    and spheres (layered_particles), the lattice (grain_particles, each dp^dim) for every
+    other shape or with layout='lattice'."""
+    if layout == "layered" and isinstance(shape, _Round):
+        return layered_particles(shape, dp, depth)
+    offsets, normals = grain_particles(shape, dp, depth)
+    return offsets, normals, np.full(len(offsets), dp ** shape.dim)
 
 
 def check_resolvable(shape, dp, min_across=4):
