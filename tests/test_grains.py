@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from sphdem import Box, Fluid, Plane, Scene, SceneError, Tank
+from sphdem.geometry import Shape, Sphere
 from sphdem.bodies import shapes
 from sphdem.bodies.coupling import numpy_force_torque, sum_forces
 from sphdem.build import build
@@ -269,6 +270,62 @@ def test_corotating_fluid_exerts_no_torque():
     row = np.flatnonzero(state.bodies["rigid"] > 0)[0]
     torque = state.bodies["torque"][row, 1] / (4 * math.pi * 1000 * nu * a * a * w)
     assert abs(torque) < 0.03, torque
+
+
+class _CircularContainer(Shape):
+    """The solid outside a circle of `radius` about `centre` (2D): a round tank."""
+    name = "circular container"
+
+    def __init__(self, centre, radius):
+        self.centre3, self.radius = np.asarray(centre, float), float(radius)
+
+    def bind(self, dim):
+        c = _CircularContainer(self.centre3, self.radius)
+        c.centre = self.centre3[[0, 2]]
+        return c
+
+    def bounds(self):
+        return self.centre - self.radius, self.centre + self.radius
+
+    def signed_distance(self, p):
+        return self.radius - np.linalg.norm(p - self.centre, axis=1)
+
+    def closest_point(self, p):
+        d = p - self.centre
+        r = np.linalg.norm(d, axis=1)
+        return self.centre + d * (self.radius / np.where(r == 0, 1.0, r))[:, None]
+
+
+@pytest.mark.parametrize("shifting,expected,tolerance", [("lind", 1.0, 0.02),
+                                                          ("none", 0.97, 0.01)])
+def test_disk_spinning_in_a_round_tank(shifting, expected, tolerance):
+    """Circular Couette flow: a disk of radius a turning at omega at the centre of a round
+    tank of radius 4a at rest, Stokes flow. Steady torque (exact):
+    4 pi mu omega a^2 Ro^2 / (Ro^2 - a^2). Measured at a/dp = 4 with Lind shifting: 0.990
+    of it (0.992 at 8), the velocity field within 1.3 % of the exact one; asserted within
+    2 %. Without shifting the particles, sheared around circles, disorder and the whole
+    field settles 3 % weak (0.970 at a/dp = 4 and 8: not a resolution effect), which the
+    failure case asserts (within 1 %)."""
+    a, nu, w = 1e-3, 1e-6, 0.01
+    dp, Ro = a / 4, 4 * a
+    centre = (Ro + 4 * dp, 0, Ro + 4 * dp)
+    s = Scene(dim=2, dp=dp, gravity=(0, 0, 0), fluid=Fluid(rho0=1000.0, nu=nu))
+    s.contacts = "none"
+    s.shifting = shifting
+    s.add_fluid(Sphere(centre, Ro))
+    s.add_wall(_CircularContainer(centre, Ro), name="tank")
+    s.add_grain(shapes.Disk(a), density=1000.0, position=centre, name="g",
+                motion="prescribed", angular_velocity=(0, w, 0))
+    s.velocity_scale = a * w
+    s.t_end = 2.0 * Ro * Ro / nu
+    s.output_interval = s.t_end
+    s.probe_interval = s.t_end / 100
+    sim = Simulation(s, progress=False)
+    sim.run()
+    g = sim.grains.by_name()["g"]
+    late = g["time"] > 0.75 * g["time"][-1]
+    exact = 4 * math.pi * 1000 * nu * w * a * a * Ro ** 2 / (Ro ** 2 - a * a)
+    assert -g["torque"][late, 1].mean() / exact == pytest.approx(expected, abs=tolerance)
 
 
 def test_rotating_disk_torque_is_the_full_viscous_torque():

@@ -113,17 +113,26 @@ def shear(names):
                  "reference", "error"], rows), "",
           f"![disk in shear]({png})\n"]
     if len(main) == 3:
+        err = [m - 1.0 for m in main]
+        worst = max(abs(e) for e in err)
         md.append(
-            f"The spin converges to about {main[2]:.3f} of G/2 (a/dp = 5, 8, 12: "
-            f"{main[0]:.3f}, {main[1]:.3f}, {main[2]:.3f}): **it does not converge to 1**; "
-            f"the {1 - main[2]:.0%} deficit stays between a/dp = 8 and 12. Neither "
-            f"confinement (H/a = 16: {runs['shear_n8_H16'].get('omega_ratio', float('nan')):.4f}) "
-            f"nor inertia (Re = 0.05: {runs['shear_n8_Re0.05'].get('omega_ratio', float('nan')):.4f})"
-            f" explains it (both move it by under 0.6 %). The cause is not identified here; it "
-            f"is a property of the solver's fluid-grain coupling at these resolutions, not "
-            f"of the set-up. **Target (omega = G/2) not met: -6 %.** (The spin also wanders "
-            f"by about +-2 % over the run at a/dp = 8 and 12, which the 30 % average "
-            f"smooths.)\n")
+            f"omega / (G/2) = {main[0]:.3f}, {main[1]:.3f}, {main[2]:.3f} at a/dp = 5, 8, 12 "
+            f"(Lind shifting and layered boundary particles, the case's and the scene's "
+            f"defaults). Neither confinement (H/a = 16: "
+            f"{runs['shear_n8_H16'].get('omega_ratio', float('nan')):.4f}) nor inertia "
+            f"(Re = 0.05: {runs['shear_n8_Re0.05'].get('omega_ratio', float('nan')):.4f}) "
+            f"moves it by much. What was found and fixed on the way "
+            f"(2026-12-15): the laminar pair force is not central, and its lever arm had been "
+            f"taken at the solid particle, inside the grain, an O(h/a) torque error (0.898 / "
+            f"0.940 / 0.938 before; the arm is now the pair's midpoint, "
+            f"fluid/interaction.py); without shifting the sheared lattice disorders and the "
+            f"spin falls by 6 % between t = 9 and 20 a^2/nu; lattice-filled disks (the "
+            f"earlier layout) tile a hole 3.45 % larger than the disk, which raises the spin "
+            f"by about that much (0.974 / 0.978 at a/dp = 5 / 8). What remains is a "
+            f"resistance to rotation a few per cent above the Stokes value, with the shear "
+            f"torque on a fixed disk within about 1 % of it; its cause is not identified. "
+            f"**Target (within 3 %): "
+            f"{'met' if worst < 0.03 else f'not met, {worst:.1%} at worst'}.**\n")
     return md, runs
 
 
@@ -219,15 +228,14 @@ def jeffery(names):
         where = " and ".join(f"a/dp = {runs[n]['params']['n_radius']}" for n in runs)
         slow = " and ".join(f"{fits[n]['rate_ratio_aligned']:.2f}" for n in runs)
         fast = " and ".join(f"{fits[n]['rate_ratio_across']:.2f}" for n in runs)
+        met = all(abs(e) < 0.05 for e in errs)
         md.append(
-            f"The period is {', '.join(f'{e:+.1%}' for e in errs)} off ({where}): the "
-            f"ellipse turns too slowly, mostly in the slow phases with its major axis along "
-            f"the flow (the plateaus of the figure), where it turns at {slow} of Jeffery's "
-            f"rate at the same orientation, against {fast} with its major axis across the "
-            f"flow. The error shrinks with resolution, slowly. **Target (5 %) not met.** "
-            f"The free disk's spin deficit (section 1, -6 %) alone would lengthen the "
-            f"period by about 6 %; the ellipse's is twice that, and largest where the "
-            f"torque that turns it is smallest.\n")
+            f"The period is {', '.join(f'{e:+.1%}' for e in errs)} off ({where}). In the slow "
+            f"phases, with its major axis along the flow (the plateaus of the figure), the "
+            f"ellipse turns at {slow} of Jeffery's rate at the same orientation; with it "
+            f"across the flow at {fast}. Before the laminar lever-arm fix and Lind shifting "
+            f"(2026-12-15; section 1) the period was +16.5 % and +12.4 % off. Ellipses keep "
+            f"lattice boundary particles. **Target (5 %) {'met' if met else 'not met'}.**\n")
     return md, runs, fits
 
 
@@ -438,11 +446,8 @@ def glance(runs, fits):
     return ["Results at a glance (finest resolution run):\n",
             table(["section", "reference / target", "error", "met"], rows), "",
             "" if len(codes) < 2 else
-            "The commit moved while the runs were made (4f81b58 to b31daf8, the other "
-            "engineer's grain commits: spin drag scaled by the wetted fraction, a 4th-order "
-            "orientation update); shear_n8 run again at b31daf8 gave omega / (G/2) = "
-            "0.9400235962339762, identical to the digit (checked 2026-12-15), so the earlier "
-            "runs stand.\n"]
+            f"The runs were made at more than one commit ({', '.join(sorted(str(c) for c in codes))}; each "
+            f"run's commit is in the table above): compare across them with that in mind.\n"]
 
 
 def main(quick):
