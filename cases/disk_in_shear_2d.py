@@ -5,7 +5,9 @@ shear rate is G = V / H and the fluid at the centre is at rest.
 References (low particle Reynolds number Re = G a^2 / nu, a the disk radius or the
 ellipse's semi-major axis):
 * disk: a torque-free cylinder spins at the fluid's rotation rate, omega = G / 2
-  (Stokes flow; confinement 2a/H = 0.25 by default lowers it by well under 1 %);
+  (Stokes flow, unbounded; the belts confine it: at 2a/H = 0.25, the default, it spins
+  1.7 % slower than at 2a/H = 0.125, and from there to 0.0625 it changes by 0.06 %
+  (measured here, a/dp = 5), so compare H_over_a=16 with G/2);
 * ellipse of aspect r = a/c: Jeffery (1922) orbit, period T = 2 pi (r + 1/r) / G
   (a 2D ellipse in Stokes flow: the same formula, Jeffery 1922 / Zettner & Yoda 2001).
 summary.json: `omega_ratio` (mean spin over the last `average` fraction of the run / (G/2))

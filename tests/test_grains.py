@@ -227,16 +227,15 @@ def test_neutral_disk_stays_put():
 @pytest.mark.parametrize("n_radius", [5, 8])
 def test_free_disk_spins_in_shear(case, run_case, n_radius):
     """A free, neutrally buoyant disk at the centre of plane Couette flow spins at G/2
-    (Stokes). Measured omega / (G/2) over t = 7-10 a^2/nu with Lind shifting (the case's
-    default) and layered boundary particles (the default): 0.9615 (a = 5 dp), 0.9608 (8).
-    With lattice particles 0.974 and 0.978: their hole in the fluid is 3.45 % too large,
-    which raises the spin by about that much and hides part of the deficit. Before the
-    laminar lever arm moved to the pair's midpoint (fluid/interaction.py, lattice, no
-    shifting) 0.898, 0.940 (0.938 at 12 dp). The issue's 3 % is not met; asserted within
-    5 %. Without the laminar term's missing rigid-rotation torque (stepper:
-    -2 mu V omega) it spun at 1.72 x G/2."""
-    summary, _ = run_case(case("disk_in_shear_2d"), {"n_radius": n_radius})
-    tolerance = {5: 0.05, 8: 0.05}[n_radius]
+    (Stokes, unbounded). The belts at H = 16 a (2a/H = 0.125) no longer matter: at a/dp = 5
+    the spin is 0.9615 / 0.9786 / 0.9792 of G/2 at H/a = 8 / 16 / 32. Measured at H/a = 16
+    (Lind shifting, layered particles: the defaults): 0.9786 (a/dp = 5), 0.9781 (8).
+    Before the laminar lever arm moved to the pair's midpoint (fluid/interaction.py,
+    lattice, no shifting, H/a = 8) 0.898, 0.940. Asserted within the issue's 3 %.
+    Without the laminar term's missing rigid-rotation torque (stepper: -2 mu V omega) it
+    spun at 1.72 x G/2."""
+    summary, _ = run_case(case("disk_in_shear_2d"), {"n_radius": n_radius, "H_over_a": 16.0})
+    tolerance = 0.03
     assert summary["omega_rel_error"] < tolerance, summary["omega_ratio"]
     assert summary["drift"] < 0.5
 

@@ -113,26 +113,30 @@ def shear(names):
                  "reference", "error"], rows), "",
           f"![disk in shear]({png})\n"]
     if len(main) == 3:
-        err = [m - 1.0 for m in main]
-        worst = max(abs(e) for e in err)
+        worst = max(abs(m - 1.0) for m in main)
+        unconfined = runs["shear_n8_H16"].get("omega_ratio", float("nan"))
         md.append(
             f"omega / (G/2) = {main[0]:.3f}, {main[1]:.3f}, {main[2]:.3f} at a/dp = 5, 8, 12 "
             f"(Lind shifting and layered boundary particles, the case's and the scene's "
-            f"defaults). Neither confinement (H/a = 16: "
-            f"{runs['shear_n8_H16'].get('omega_ratio', float('nan')):.4f}) nor inertia "
-            f"(Re = 0.05: {runs['shear_n8_Re0.05'].get('omega_ratio', float('nan')):.4f}) "
-            f"moves it by much. What was found and fixed on the way "
+            f"defaults). Confinement lowers it: at a/dp = 8 with H/a = 16 the spin is "
+            f"{runs['shear_n8_H16'].get('omega_ratio', float('nan')):.4f} (a/dp = 5: 0.9615 at "
+            f"H/a = 8, 0.9786 at 16, 0.9792 at 32, so beyond H/a = 16 it no longer moves and "
+            f"that is the figure to hold against G/2); inertia does not (Re = 0.05: "
+            f"{runs['shear_n8_Re0.05'].get('omega_ratio', float('nan')):.4f}). What was found "
+            f"and fixed on the way "
             f"(2026-12-15): the laminar pair force is not central, and its lever arm had been "
             f"taken at the solid particle, inside the grain, an O(h/a) torque error (0.898 / "
             f"0.940 / 0.938 before; the arm is now the pair's midpoint, "
             f"fluid/interaction.py); without shifting the sheared lattice disorders and the "
             f"spin falls by 6 % between t = 9 and 20 a^2/nu; lattice-filled disks (the "
             f"earlier layout) tile a hole 3.45 % larger than the disk, which raises the spin "
-            f"by about that much (0.974 / 0.978 at a/dp = 5 / 8). What remains is a "
-            f"resistance to rotation a few per cent above the Stokes value, with the shear "
-            f"torque on a fixed disk within about 1 % of it; its cause is not identified. "
-            f"**Target (within 3 %): "
-            f"{'met' if worst < 0.03 else f'not met, {worst:.1%} at worst'}.**\n")
+            f"by about that much (0.974 / 0.978 at a/dp = 5 / 8). A disk spinning in a round "
+            f"tank takes the exact circular-Couette torque to 1 % (tests/test_grains.py), so "
+            f"the rotating no-slip surface is right; the remaining ~2 % deficit of the "
+            f"unconfined spin is in the torque the shear exerts. **Target (within 3 % of "
+            f"G/2), at H/a = 16: {'met' if abs(unconfined - 1.0) < 0.03 else 'not met'} "
+            f"({unconfined - 1.0:+.1%}); at the default H/a = 8 the confined spin is up to "
+            f"{worst:.1%} below G/2.**\n")
     return md, runs
 
 
