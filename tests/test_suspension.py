@@ -3,10 +3,11 @@
 10), to t nu / W^2 = 0.8, averaged over its second half.
 
 Measured here: the pure fluid flows at 1/0.993 of plane Poiseuille's flux; at phi = 0.31
-(10 disks) mu_r = 1.62, below Krieger-Dougherty's 2.21 and at Einstein's 1.63: the channel
-is narrow (the disks cannot reach the walls, where the shear is highest) and 48 % of the
-near gaps are under 2h, where lubrication is not resolved (the validation report
-shows how that error grows with phi)."""
+(10 disks) mu_r = 1.47 (1.62 with lattice-filled disks, whose hole in the fluid was too
+large), below Krieger-Dougherty's 2.21 and 0.90 of Einstein's 1.63: the channel is narrow
+(the disks cannot reach the walls, where the shear is highest) and 46 % of the near gaps
+are under 2h, where lubrication is not resolved (the validation report shows how that
+error grows with phi)."""
 import pytest
 
 COARSE = {"n_diameter": 6, "W_over_D": 5.0, "t_visc": 0.8, "average": 0.5}
