@@ -224,7 +224,9 @@ class Simulation:
                              f"particles in {arrays['pos'].shape[1]}D; this scene builds {st.n} "
                              f"in {st.dim}D (changed parameters: {', '.join(changed) or 'none'}); "
                              f"restart with the checkpoint's geometry and resolution: --set "
-                             f"only the end time or output parameters")
+                             f"only the end time or output parameters (a checkpoint written "
+                             f"before disks and spheres had layered boundary particles, "
+                             f"2026-12-15, needs scene.grain_layout = 'lattice')")
         t_end = self.scene.t_end
         if t >= t_end * (1 - 1e-12):  # the loop's own end test: nothing would be stepped
             key = self.end_time_key

@@ -236,30 +236,50 @@ def test_dry_gas_conserves_momentum_and_finds_every_pair():
     assert set(zip(i.tolist(), j.tolist())) <= listed
 
 
-def _bouncing_tank(t_end):
+ROLLING_ROCK = Material("rolling_rock", 1.0e8, 0.35, 2700.0, 0.45, 0.35, 0.1)
+
+
+def _bouncing_tank(t_end, material=SOFT, rolling="none"):
     s = Scene(dim=2, dp=0.01, gravity=(0, 0, -G))
-    s.add_wall(Tank((0, 0, 0), (0.5, 0, 0.5)), name="tank", material=SOFT)
+    s.add_wall(Tank((0, 0, 0), (0.5, 0, 0.5)), name="tank", material=material)
     for k in range(4):
-        s.add_grain(Disk(0.05), material=SOFT, position=(0.08 + 0.11 * k, 0, 0.06 + 0.04 * k),
+        s.add_grain(Disk(0.05), material=material,
+                    position=(0.08 + 0.11 * k, 0, 0.06 + 0.04 * k),
                     velocity=(0.3 * (-1) ** k, 0, 0), name=f"g{k}")
+    s.rolling_resistance = rolling
     s.t_end, s.output_interval = t_end, 0.05
     return s
 
 
-@pytest.mark.parametrize("old_history", [False, True])
-def test_restart_continues_bit_for_bit(tmp_path, old_history):
+@pytest.mark.parametrize("variant", ["plain", "old_history", "rolling_spring"])
+def test_restart_continues_bit_for_bit(tmp_path, variant):
     """Disks bouncing in a tank under gravity: a run restarted from its checkpoint ends
     in exactly the state of an uninterrupted one, contact histories included; also from
     a checkpoint in the older format whose contacts carry only the tangential spring (3
-    history columns: the restart pads the rolling spring)."""
+    history columns: the restart pads the rolling spring), and with elastic-plastic
+    rolling resistance, whose springs (grain-grain and grain-wall) are live at the
+    checkpoint."""
     import h5py
     from sphdem.run import Simulation
-    scene = _bouncing_tank
+    old_history = variant == "old_history"
 
-    full = Simulation(scene(0.2), out=str(tmp_path / "full"), progress=False, write_vtk=False)
+    def scene(t_end):
+        if variant == "rolling_spring":
+            return _bouncing_tank(t_end, ROLLING_ROCK, "elastic_plastic")
+        return _bouncing_tank(t_end)
+
+    # the rolling variant stops once a grain-grain spring is live (t = 0.4 s)
+    t_half = 0.5 if variant == "rolling_spring" else 0.1
+    full = Simulation(scene(2 * t_half), out=str(tmp_path / "full"), progress=False,
+                      write_vtk=False)
     full.run()
-    half = Simulation(scene(0.1), out=str(tmp_path / "half"), progress=False, write_vtk=False)
+    half = Simulation(scene(t_half), out=str(tmp_path / "half"), progress=False,
+                      write_vtk=False)
     half.run()
+    if variant == "rolling_spring":
+        live = half.stepper.state.bodies
+        assert np.abs(live["wall_xi"][..., 3:]).max() > 0
+        assert np.abs(live["pair_xi"][:, 3:]).max() > 0, "no grain-grain rolling spring"
     if old_history:
         with h5py.File(tmp_path / "half" / "checkpoint.h5", "r+") as f:
             for key in ("pair_xi", "wall_xi"):
@@ -267,7 +287,8 @@ def test_restart_continues_bit_for_bit(tmp_path, old_history):
                 assert not xi[..., 3:].any()
                 del f["bodies"][key]
                 f["bodies"][key] = xi[..., :3]
-    rest = Simulation(scene(0.2), out=str(tmp_path / "rest"), progress=False, write_vtk=False)
+    rest = Simulation(scene(2 * t_half), out=str(tmp_path / "rest"), progress=False,
+                      write_vtk=False)
     rest.run(restart=str(tmp_path / "half"))
     a, b = full.stepper.state.bodies, rest.stepper.state.bodies
     assert a.keys() == b.keys()

@@ -232,8 +232,8 @@ def test_free_disk_spins_in_shear(case, run_case, n_radius):
     (Lind shifting, layered particles: the defaults): 0.9786 (a/dp = 5), 0.9781 (8).
     Before the laminar lever arm moved to the pair's midpoint (fluid/interaction.py,
     lattice, no shifting, H/a = 8) 0.898, 0.940. Asserted within the issue's 3 %.
-    Without the laminar term's missing rigid-rotation torque (stepper: -2 mu V omega) it
-    spun at 1.72 x G/2."""
+    Without the laminar term's missing rigid-rotation torque (bodies/motion.py:
+    -2 mu V omega) it spun at 1.72 x G/2."""
     summary, _ = run_case(case("disk_in_shear_2d"), {"n_radius": n_radius, "H_over_a": 16.0})
     tolerance = 0.03
     assert summary["omega_rel_error"] < tolerance, summary["omega_ratio"]
@@ -295,6 +295,7 @@ class _CircularContainer(Shape):
         return self.centre + d * (self.radius / np.where(r == 0, 1.0, r))[:, None]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("shifting,expected,tolerance", [("lind", 1.0, 0.02),
                                                           ("none", 0.97, 0.01)])
 def test_disk_spinning_in_a_round_tank(shifting, expected, tolerance):

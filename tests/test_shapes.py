@@ -220,7 +220,8 @@ def test_disk_particles_fill_a_ring_not_the_area():
     assert np.linalg.norm(off, axis=1).min() >= r - depth - 1e-12
 
 
-@pytest.mark.parametrize("shape", [Disk(0.04), Disk(0.025), Sphere(0.04), Sphere(0.1)],
+@pytest.mark.parametrize("shape", [Disk(0.04), Disk(0.025), Disk(0.027), Sphere(0.04),
+                                   Sphere(0.1)],
                          ids=lambda s: s.describe())
 def test_layered_particles_tile_the_shell_exactly(shape):
     """Layered disk and sphere particles: their areas (volumes) add up to the shell's
@@ -243,6 +244,7 @@ def test_layered_particles_tile_the_shell_exactly(shape):
         ring = np.abs(r - radius) < 1e-9
         if radius > 0:
             assert np.linalg.norm(off[ring].mean(axis=0)) < 0.02 * radius
+        if radius > 0.5 * dp:      # a full layer (not the core): at its shell's middle
             assert (a - radius) / dp == pytest.approx(round((a - radius) / dp - 0.5) + 0.5)
 
 

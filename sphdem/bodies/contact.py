@@ -21,9 +21,10 @@ the relative velocity of i's surface to j's at the contact point, v = v_n n + v_
            'elastic_plastic' (Ai et al. 2011 model C): a rolling spring M_k -= k_r w_t dt
            (w_t: w in the tangent plane; carried, like xi, as the history's columns 3:6,
            and turned into the current tangent plane at its length), k_r = 2.25 k_n
-           mu_r^2 R*^2 with k_n the normal tangent stiffness (dF_n/d delta), capped at
-           |M_k| <= mu_r R* F_n; plus a damping -eta_r 2 sqrt(I_r k_r) w_t (I_r = I* + m* R*^2,
-           the rolling inertia about the contact point) while the spring
+           mu_r^2 R*^2 with k_n = dF_n/d delta, the slope of the elastic normal force, capped at
+           |M_k| <= mu_r R* F_n; plus a damping -eta_r 2 sqrt(I_r k_r) w_t (I_r =
+           1 / sum 1/(I + m r^2) over the two grains, the rolling inertia about the contact
+           point; a wall counts as infinite) while the spring
            holds (none once it is fully mobilised), eta_r = ROLLING_DAMPING. Unlike the
            constant torque it holds a grain at rest under a torque below the cap (a
            sphere on a slope with tan(theta) < mu_r stays put); 'none'.
@@ -109,13 +110,16 @@ def _min_image(d, k, periodic, lo, hi):
 
 # -- the contact law ------------------------------------------------------------------
 @njit(cache=True)
-def contact_law(delta, n, vrel, vdrift, wrel, wdrift, xi, mstar, rstar, istar, prop, law3d,
-                rolling, h, force, moment):
+def contact_law(delta, n, vrel, vdrift, wrel, wdrift, xi, mstar, rstar, istar, iroll, prop,
+                law3d, rolling, h, force, moment):
     """Force on i (`force`) and rolling moment on i (`moment`) of one contact; updates the
     history `xi` (HISTORY long) in place by the tangential part of `vdrift` h (the relative
     motion over the last drift) and, with the elastic-plastic rolling model, by `wdrift` h
     (the relative rotation over it); returns F_n. `vrel`, `wrel`: the relative velocity
-    and angular velocity now (damping, friction). prop = (E*, G*, alpha, c_t, mu, mu_r)."""
+    and angular velocity now (damping, friction). istar: the pair's inertia for relative
+    rotation, 1 / (1/I_i + 1/I_j); iroll: Ai et al.'s rolling inertia about the contact
+    point, 1 / (1/(I_i + m_i r_i^2) + 1/(I_j + m_j r_j^2)). prop = (E*, G*, alpha, c_t, mu,
+    mu_r)."""
     estar, gstar, alpha, ct, mu, mur = prop[0], prop[1], prop[2], prop[3], prop[4], prop[5]
     vn = _dot(vrel, n)
     if law3d:
@@ -165,16 +169,30 @@ def contact_law(delta, n, vrel, vdrift, wrel, wdrift, xi, mstar, rstar, istar, p
                 moment[d] = -m * wrel[d] / w
     elif rolling == 2 and mur > 0.0:
         _rolling_spring(n, wrel, wdrift, xi, kn * 2.25 * (mur * rstar) ** 2, mur * rstar * fn,
-                        istar + mstar * rstar * rstar, h, moment)
+                        iroll, h, moment)
     return fn
+
+
+@njit(cache=True, inline="always")
+def _inverse(x):
+    """1 / x, BIG for x == 0 (an infinite inertia)."""
+    return 1.0 / x if x > 0.0 else BIG
+
+
+@njit(cache=True, inline="always")
+def _rolling_compliance(inv_mass, inv_inertia, radius):
+    """1 / (I + m r^2) of a grain (0 for a fixed or prescribed one: infinite inertia)."""
+    if inv_mass == 0.0 or inv_inertia == 0.0:
+        return 0.0
+    return inv_mass * inv_inertia / (inv_mass + radius * radius * inv_inertia)
 
 
 @njit(cache=True, inline="always")
 def _rolling_spring(n, wrel, wdrift, xi, kr, cap, inertia, h, moment):
     """Elastic-plastic rolling moment (Ai et al. 2011 model C) into `moment`; the spring
     is xi[3:6]. Rolling is the relative rotation in the tangent plane (twist excluded).
-    `inertia`: I* + m* R*^2, the rolling inertia about the contact point (Ai et al.'s
-    I_r, exact for a grain on a wall) that sets the critical damping 2 sqrt(I_r k_r)."""
+    `inertia`: I_r, the rolling inertia about the contact point (Ai et al. 2011) that
+    sets the critical damping 2 sqrt(I_r k_r)."""
     old2 = xi[3] * xi[3] + xi[4] * xi[4] + xi[5] * xi[5]
     mn = xi[3] * n[0] + xi[4] * n[1] + xi[5] * n[2]
     new2 = 0.0
@@ -191,9 +209,9 @@ def _rolling_spring(n, wrel, wdrift, xi, kr, cap, inertia, h, moment):
     for d in range(3):
         xi[3 + d] -= kr * (wdrift[d] - wdn * n[d]) * h
         m2 += xi[3 + d] * xi[3 + d]
-    if m2 > cap * cap:
-        # fully mobilised: the spring slides at the cap, no damping
-        scale = cap / math.sqrt(m2)
+    if m2 >= cap * cap:
+        # fully mobilised: the spring slides at the cap, no damping (none at F_n = 0)
+        scale = cap / math.sqrt(m2) if m2 > 0.0 else 0.0
         for d in range(3):
             xi[3 + d] *= scale
             moment[d] = xi[3 + d]
@@ -584,8 +602,10 @@ def wall_contacts(first_row, centre, vel, omega, vel_d, omega_d, radius, bound, 
                     vdr[d] = (vel_d[b, d] + wxr[d] - wall_vel[w, d]) * mask3[d]
                 prop = table[mat[g] * nmat + wall_mat[w]]
                 fn = contact_law(delta, n, vrel, vdr, omega[b], omega_d[b], wall_xi[g, w],
-                                 1.0 / inv_mass[g],
-                                 radius[g], 1.0 / inv_inertia_s[g], prop, law3d, rolling, h, f, m)
+                                 1.0 / inv_mass[g], radius[g], 1.0 / inv_inertia_s[g],
+                                 _inverse(_rolling_compliance(inv_mass[g], inv_inertia_s[g],
+                                                              radius[g])),
+                                 prop, law3d, rolling, h, f, m)
                 wall_on[g, w] = 1
                 _cross(arm, f, tq)
                 for d in range(3):
@@ -856,9 +876,11 @@ def pair_contacts(first_row, start, partner, xi, on, centre, vel, omega, vel_d, 
                 mstar = 1.0 / (inv_mass[i] + inv_mass[j])
                 rstar = radius[i] * radius[j] / (radius[i] + radius[j])
                 istar = 1.0 / (inv_inertia_s[i] + inv_inertia_s[j])
+                iroll = _inverse(_rolling_compliance(inv_mass[i], inv_inertia_s[i], radius[i])
+                                 + _rolling_compliance(inv_mass[j], inv_inertia_s[j], radius[j]))
                 prop = table[mat[i] * nmat + mat[j]]
                 pair_fn[k] = contact_law(delta, n, vrel, vdr, wrel, wdr, xi[k], mstar, rstar, istar,
-                                         prop, law3d, rolling, h, f, m)
+                                         iroll, prop, law3d, rolling, h, f, m)
                 on[k] = 1
                 _cross(ai, f, vi)
                 _cross(aj, f, vj)

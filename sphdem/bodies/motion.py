@@ -11,8 +11,9 @@ derivatives at the wall are the body's), whose torque over the surface is
 -mu omega (oint r.n dS - V) = -2 mu V omega for any shape, in 2D (V: area) and 3D
 (divergence theorem). It is added to each no-slip body's torque, times the wetted
 fraction of its surface particles (within dp of its surface, with fluid in reach).
-Without it a free disk in shear spins at 1.7 x G/2 and a spinning disk feels half its
-torque (tests/test_grains.py)."""
+Without it a free disk in shear spun at 1.7 x G/2 and a spinning disk felt half its
+torque (measured before the laminar lever arm moved to the pair's midpoint,
+fluid/interaction.py; tests/test_grains.py)."""
 import time
 
 import numpy as np
@@ -102,8 +103,9 @@ class RigidBodies:
 
     def sum_forces(self, active, chunks, acc, moment):
         """The fluid's force and torque on every body into the table, from the solids
-        `active` (the pair pass's accelerations `acc`), plus the rigid-rotation torque
-        the laminar term misses (module docstring)."""
+        `active` (the pair pass's accelerations `acc` and laminar lever-arm moments
+        `moment`), plus the rigid-rotation torque the laminar term misses (module
+        docstring)."""
         t0 = time.perf_counter()
         a, b = self.state.arrays, self.state.bodies
         g = self.grid

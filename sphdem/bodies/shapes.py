@@ -558,7 +558,8 @@ def _sphere_points(n, twist):
 def layered_particles(shape, dp, depth):
     """Boundary particles of a Disk or Sphere in layers that follow its surface: layer k
     is the shell between depths k dp and (k + 1) dp (the core, where it is reached, the
-    last), its particles on the sphere (circle) through the shell's middle, as many as
+    last: one particle at the centre, or a ring at half its radius), its particles on the
+    sphere (circle) through the shell's middle, as many as
     round(shell measure / dp^dim), equally spaced (2D; staggered by half a spacing from
     layer to layer) or on a Fibonacci spiral (3D), each with the measure shell / count.
     Layers whose middle is deeper than `depth` are left out (the interior pays nothing).
@@ -572,7 +573,7 @@ def layered_particles(shape, dp, depth):
     a, dim = shape.radius, shape.dim
     offsets, normals, volumes = [], [], []
     k = 0
-    while (k + 0.5) * dp <= depth + 1e-9 * dp and a - k * dp > 0.0:
+    while (k + 0.5) * dp <= depth + 1e-9 * dp and a - k * dp > 1e-6 * dp:
         outer, inner = a - k * dp, max(a - (k + 1) * dp, 0.0)
         if dim == 2:
             measure = np.pi * (outer ** 2 - inner ** 2)

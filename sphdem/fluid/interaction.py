@@ -19,8 +19,9 @@ laminar operator, whose per-particle factor on the fluid side breaks that symmet
 factor's deviation from 1, ~1 %).
 
 Torque on a solid: the laminar pair force is along w_ab, not r_ab, so where along the
-pair it acts matters. Applied at the solid particle (inside the body) the torque of a
-rigidly co-rotating fluid comes out 6-18 % short at a/dp = 16-5, an O(h/a) error in the
+pair it acts matters. Applied at the solid particle (inside the body) the laminar torque
+of a rigidly co-rotating fluid on a lattice disk came out 6-18 % short of its 2 mu V omega
+at a/dp = 16-5 (so -0.028 to -0.088 of 4 pi mu a^2 omega net), an O(h/a) error in the
 lever arm. The pair pass therefore also returns, per solid particle, the laminar moment
 -m_a/2 sum_b vf r_ab x w_ab that moves each pair's lever arm to its midpoint, the
 surface between the two particles (bodies/coupling.py adds it to the body's torque).
@@ -184,8 +185,9 @@ def pair_pass(variant):
                     work, chunk_max):
         """Items [0, n_fluid) are the fluid particles, items n_fluid + k the solid
         active[k]; chunk c (one per thread) takes items bounds[c] .. bounds[c+1] - 1.
-        Writes acc, drho (and gradc, divr with shifting) of every item, the laminar
-        lever-arm moment (lab x, y, z) of every solid item into `moment`, work[item] = the
+        Writes acc, drho (and gradc, divr with shifting) of every item, with laminar
+        viscosity the lever-arm moment (lab x, y, z) of every solid item into `moment`
+        (left as it is otherwise), work[item] = the
         candidates it visited, chunk_max[c] = (max fluid |a|^2, max time-step factor)."""
         h = prm.h
         alpha = wendland_alpha(h, dim)
