@@ -107,7 +107,8 @@ class StepParams:
         diffusion = "none" if self.delta_phi <= 0 else (
             "fourtakas" if self.hydrostatic_ddt else "molteni")
         return Variant(self.dim, self.nu > 0, self.art_alpha > 0, diffusion, bool(self.shifting),
-                       bool(self.renormalised_laplacian and self.nu > 0))
+                       bool(self.renormalised_laplacian and self.nu > 0),
+                       self.body_external is not None)    # grains: body_table's rows
 
 
 def fluid_first(kind):
@@ -251,7 +252,8 @@ class Stepper:
                 self.near, nf, a["kind"], WALL_MDBC, self.active, self.active_mdbc)
             # solids out of reach get no force and no density rate this step
             self.acc[nf:] = 0.0
-            self.moment[nf:] = 0.0
+            if self.has_grains:     # only a grain scene's pair pass writes moments
+                self.moment[nf:] = 0.0
             self.drho[nf:] = 0.0
         self.rates_fresh = False
         self.timings["neighbours"] += time.perf_counter() - t0

@@ -135,15 +135,7 @@ def contact_law(delta, n, vrel, vdrift, wrel, wdrift, xi, mstar, rstar, istar, i
         kn = k
     if fn < 0.0:
         fn = 0.0
-    # the spring into the current tangent plane, at its length
-    old = math.sqrt(_dot(xi, xi))
-    xin = _dot(xi, n)
-    for d in range(3):
-        xi[d] -= xin * n[d]
-    new = math.sqrt(_dot(xi, xi))
-    if new > 0.0:
-        for d in range(3):
-            xi[d] *= old / new
+    _into_tangent_plane(xi, 0, n)
     ctk = ct * math.sqrt(mstar * kt)
     ft2 = 0.0
     vdn = _dot(vdrift, n)
@@ -174,6 +166,25 @@ def contact_law(delta, n, vrel, vdrift, wrel, wdrift, xi, mstar, rstar, istar, i
 
 
 @njit(cache=True, inline="always")
+def _into_tangent_plane(xi, start, n):
+    """The spring xi[start : start + 3] turned into the plane normal to n, at its length
+    (the contact plane turns as the grains roll)."""
+    old = 0.0
+    xin = 0.0
+    for d in range(3):
+        old += xi[start + d] * xi[start + d]
+        xin += xi[start + d] * n[d]
+    new = 0.0
+    for d in range(3):
+        xi[start + d] -= xin * n[d]
+        new += xi[start + d] * xi[start + d]
+    if new > 0.0:
+        scale = math.sqrt(old) / math.sqrt(new)
+        for d in range(3):
+            xi[start + d] *= scale
+
+
+@njit(cache=True, inline="always")
 def _inverse(x):
     """1 / x, BIG for x == 0 (an infinite inertia)."""
     return 1.0 / x if x > 0.0 else BIG
@@ -193,16 +204,7 @@ def _rolling_spring(n, wrel, wdrift, xi, kr, cap, inertia, h, moment):
     is xi[3:6]. Rolling is the relative rotation in the tangent plane (twist excluded).
     `inertia`: I_r, the rolling inertia about the contact point (Ai et al. 2011) that
     sets the critical damping 2 sqrt(I_r k_r)."""
-    old2 = xi[3] * xi[3] + xi[4] * xi[4] + xi[5] * xi[5]
-    mn = xi[3] * n[0] + xi[4] * n[1] + xi[5] * n[2]
-    new2 = 0.0
-    for d in range(3):
-        xi[3 + d] -= mn * n[d]
-        new2 += xi[3 + d] * xi[3 + d]
-    if new2 > 0.0:
-        scale = math.sqrt(old2 / new2)
-        for d in range(3):
-            xi[3 + d] *= scale
+    _into_tangent_plane(xi, 3, n)
     wn = _dot(wrel, n)
     wdn = _dot(wdrift, n)
     m2 = 0.0

@@ -56,8 +56,9 @@ from .diffusion import diffusion_pair, hydrostatic_density_difference
 FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
 
 # What a scene selects at compile time. diffusion: "none", "molteni" or "fourtakas".
-Variant = namedtuple("Variant", "dim laminar artificial diffusion shifting renormalised",
-                     defaults=(False,))
+# torques: the scene has rigid grains, whose torque needs the laminar lever-arm moment.
+Variant = namedtuple("Variant", "dim laminar artificial diffusion shifting renormalised "
+                     "torques", defaults=(False, False))
 
 # The scalars of the pass, one record: gravity g = gravity + body force; hg = the
 # gravity of the hydrostatic part of the Fourtakas term.
@@ -91,14 +92,15 @@ def neighbour_sums(a_fluid, b_fluid, flags, k, pa_, sums, b0, b1, sx, sy, sz,
                    pos, vel, vel_visc, rho, inv_rho, press, mass):
     """Adds the pairs (a, b), b = b0 .. b1 - 1 imaged by (sx, sy, sz), to `sums` and
     returns it. a_fluid, b_fluid and flags = (three_d, laminar, artificial, ddt,
-    hydrostatic, shifting) are constants where the kernel calls it, so each of its three
-    uses (fluid-fluid, fluid-solid, solid-fluid) compiles to a loop without their branches.
+    hydrostatic, shifting, renormalised, torques) are constants where the kernel calls it,
+    so each of its three uses (fluid-fluid, fluid-solid, solid-fluid) compiles to a loop
+    without their branches.
     k = (h, inv_h, f_coef, eta2, eta2_v, cut2, nu, art_c, rho0, tait_b, gamma, hgx, hgy, hgz);
     pa_ = (x, y, z, u, v, w, viscous u, v, w, rho, 1/rho, P) of a;
     sums = (ax, ay, az, continuity, diffusion, grad C x, y, z, div r, max dt factor,
             viscous ax, ay, az) -- the laminar term is summed apart so that the kernel can
     renormalise it per particle."""
-    three_d, laminar, artificial, ddt, hydrostatic, shifting, renormalised = flags
+    three_d, laminar, artificial, ddt, hydrostatic, shifting, renormalised, torques = flags
     h, inv_h, f_coef, eta2, eta2_v, cut2, nu, art_c, rho0, tait_b, gamma, hgx, hgy, hgz = k
     xa, ya, za, uxa, uya, uza, wxa, wya, wza, rhoa, inv_rhoa, pa = pa_
     ax, ay, az, cont, diff, gcx, gcy, gcz, div, tv_max, lx, ly, lz = sums
@@ -142,7 +144,7 @@ def neighbour_sums(a_fluid, b_fluid, flags, k, pa_, sums, b0, b1, sx, sy, sz,
         lx += vf * wx
         ly += vf * wy
         lz += vf * wz
-        if not a_fluid and laminar:
+        if not a_fluid and laminar and torques:
             # a solid's laminar moment sum_b vf r_ab x w_ab (in the grad C slots, which
             # solids do not use): the lever-arm shift to the pair's midpoint (module doc)
             gcx += vf * (ry * wz - rz * wy)
@@ -174,8 +176,8 @@ def pair_pass(variant):
     iz = dim - 1
     flags = (three_d, bool(variant.laminar), bool(variant.artificial),
              variant.diffusion != "none", variant.diffusion == "fourtakas",
-             bool(variant.shifting), bool(variant.renormalised))
-    laminar = flags[1]
+             bool(variant.shifting), bool(variant.renormalised), bool(variant.torques))
+    lever_moments = flags[1] and flags[7]
     shifting = flags[5]
     renormalised = flags[6]
 
@@ -186,8 +188,8 @@ def pair_pass(variant):
         """Items [0, n_fluid) are the fluid particles, items n_fluid + k the solid
         active[k]; chunk c (one per thread) takes items bounds[c] .. bounds[c+1] - 1.
         Writes acc, drho (and gradc, divr with shifting) of every item, with laminar
-        viscosity the lever-arm moment (lab x, y, z) of every solid item into `moment`
-        (left as it is otherwise), work[item] = the
+        viscosity in a scene with grains the lever-arm moment (lab x, y, z) of every solid
+        item into `moment` (left as it is otherwise), work[item] = the
         candidates it visited, chunk_max[c] = (max fluid |a|^2, max time-step factor)."""
         h = prm.h
         alpha = wendland_alpha(h, dim)
@@ -273,7 +275,7 @@ def pair_pass(variant):
                 az = sums[2] + sums[12]
                 cont = sums[3]
                 work[item] = visited
-                if laminar:
+                if lever_moments:
                     half_m = -0.5 * mass[a]
                     moment[a, 0] = half_m * sums[5]
                     moment[a, 1] = half_m * sums[6]
