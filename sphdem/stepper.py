@@ -27,7 +27,9 @@ import numba
 import numpy as np
 
 from . import integrate as ig
+from .bodies.coupling import reduce_chunks, solid_arms
 from .bodies.motion import RigidBodies
+from .bodies.rigid import lab_columns as rigid_lab_columns
 from .fluid.eos import pressure_pass
 from .fluid.interaction import Variant, make_pair_params, pair_pass
 from .kinds import FLUID, WALL_DBC, WALL_MDBC
@@ -147,7 +149,6 @@ class Stepper:
         self.press = np.zeros(n)
         self.inv_rho = np.ones(n)
         self.acc = np.zeros((n, dim))
-        self.moment = np.zeros((n, 3))      # solids: laminar lever-arm moment (interaction.py)
         self.drho = np.zeros(n)
         self.gradc = np.zeros((n, dim))
         self.divr = np.zeros(n)
@@ -167,7 +168,13 @@ class Stepper:
         self.timings = {"neighbours": 0.0, "interaction": 0.0, "integration": 0.0}
         self.bodies = RigidBodies(p, state, nf, self.grid, self.timings)
         self.n_bodies = self.bodies.n
+        # the pair pass's per-thread (force, torque) rows of every body (interaction.py)
+        self.body_buf = np.zeros((0, self.n_bodies, 6))
+        self.body_force = np.zeros((self.n_bodies, 3))
+        self.body_torque = np.zeros((self.n_bodies, 3))
         self.has_grains, self.bodies_move = self.bodies.has_grains, self.bodies.move
+        # grains' solids: lever arms r - X for the torque (coupling.solid_arms)
+        self.arm = np.zeros((n if self.has_grains else 1, 3))
         if self.has_grains:
             self.timings["bodies"] = 0.0   # force sums, Newton-Euler, particle placement
         self.has_mdbc = bool(np.any(kind == WALL_MDBC))
@@ -251,9 +258,6 @@ class Stepper:
             self.n_active, self.n_active_mdbc = compact_active(
                 self.near, nf, a["kind"], WALL_MDBC, self.active, self.active_mdbc)
             # solids out of reach get no force and no density rate this step
-            self.acc[nf:] = 0.0
-            if self.has_grains:     # only a grain scene's pair pass writes moments
-                self.moment[nf:] = 0.0
             self.drho[nf:] = 0.0
         self.rates_fresh = False
         self.timings["neighbours"] += time.perf_counter() - t0
@@ -297,17 +301,19 @@ class Stepper:
         bounds = self._item_chunks()
         if self.chunk_max.shape[0] != bounds.size - 1:
             self.chunk_max = np.zeros((bounds.size - 1, 2))
+            self.body_buf = np.zeros((bounds.size - 1, self.n_bodies, 6))
+        if self.has_grains:
+            solid_arms(self.active, self.n_active, a["wall_id"], a["pos"], b["centre"],
+                       g.periodic, g.lo, g.hi, self.arm)
         self._pair(a["pos"], a["vel"], a["vel_visc"], a["rho"], self.inv_rho, self.press, a["mass"],
                    a["kind"], nf, self.active, bounds, self.fluid_start, self.solid_start,
-                   g.stencil, self._pair_params, self.acc, self.moment, self.drho, self.gradc,
-                   self.divr,
-                   self.work, self.chunk_max)
+                   g.stencil, self._pair_params, self.acc, self.drho, self.gradc, self.divr,
+                   a["wall_id"], self.arm, self.body_buf, self.work, self.chunk_max)
         self.force_evaluations += 1
         self.rates_fresh = True
         self.timings["interaction"] += time.perf_counter() - t0
         if self.has_grains:
-            self.bodies.sum_forces(self.active, self._chunks(self.n_active), self.acc,
-                                   self.moment)
+            self.bodies.sum_forces(self.active, self.n_active, self.body_buf)
 
     def time_step(self):
         """dt = C_CFL min(dt1, dt2, dt3) (supplement S.3-S.4); records the limiter."""
@@ -584,11 +590,7 @@ class Stepper:
         raise SimulationUnstable(msg, diag)
 
     def wall_forces(self):
-        """Force of the fluid on each body (walls first), (n_bodies, dim), from the last stage's pair pass."""
-        a = self.state.arrays
-        walls = a["kind"] != FLUID
-        out = np.zeros((self.n_bodies, self.p.dim))
-        f = self.acc[walls] * a["mass"][walls, None]
-        for k in range(self.p.dim):
-            out[:, k] = np.bincount(a["wall_id"][walls], weights=f[:, k], minlength=self.n_bodies)
-        return out
+        """Force of the fluid on each body (walls first), (n_bodies, dim), from the last
+        stage's pair pass."""
+        reduce_chunks(self.body_buf, self.body_force, self.body_torque)
+        return self.body_force[:, rigid_lab_columns(self.p.dim)].copy()

@@ -5,13 +5,14 @@ import json
 import math
 import os
 
+import numba
 import numpy as np
 import pytest
 
 from sphdem import Box, Fluid, Plane, Scene, SceneError, Tank
 from sphdem.geometry import Shape, Sphere
 from sphdem.bodies import shapes
-from sphdem.bodies.coupling import numpy_force_torque, sum_forces
+from sphdem.bodies.coupling import numpy_force_torque
 from sphdem.build import build
 from sphdem.run import Simulation
 from sphdem.stepper import Stepper
@@ -81,38 +82,89 @@ def test_torque_free_rotation_keeps_energy_and_angular_momentum():
     assert np.linalg.norm(b["omega"][0] - w0) / np.linalg.norm(w0) > 0.1
 
 
+def _brute_body_sums(st):
+    """Per-body fluid force and torque by plain numpy over every fluid-solid pair in
+    reach (minimum image): pressure -m_f (P_s + P_f)/(rho_s rho_f) F r and Lo & Shao
+    laminar m_f 4 nu r^2 F w / ((r^2 + eta_v^2)(rho_s + rho_f)) on each solid, its torque
+    about the body's centre, and the laminar lever-arm moment -m_s/2 sum vf r x w."""
+    p, a = st.p, st.state.arrays
+    nf, dim, h = st.n_fluid, p.dim, p.h
+    lo, hi, per = st.grid.lo, st.grid.hi, st.grid.periodic
+    alpha = (7.0 / (4 * math.pi * h * h)) if dim == 2 else 21.0 / (16 * math.pi * h ** 3)
+    solids = st.active[:st.n_active]
+    xf, mf, rf, pf_ = a["pos"][:nf], a["mass"][:nf], a["rho"][:nf], st.press[:nf]
+    vf_ = a["vel"][:nf]
+    force = np.zeros((len(solids), dim))
+    moment = np.zeros((len(solids), 3))
+    for k, s_ in enumerate(solids):
+        r = a["pos"][s_] - xf
+        for d in range(dim):
+            if per[d]:
+                r[:, d] -= (hi[d] - lo[d]) * np.round(r[:, d] / (hi[d] - lo[d]))
+        r2 = (r * r).sum(1)
+        near = r2 < 4 * h * h
+        r, r2 = r[near], r2[near]
+        fab = -5 * alpha / h ** 2 * (1 - 0.5 * np.sqrt(r2) / h) ** 3
+        rho_s, rho_f = a["rho"][s_], rf[near]
+        pres = -mf[near] * (st.press[s_] + pf_[near]) / (rho_s * rho_f) * fab
+        w = a["vel_visc"][s_] - vf_[near]
+        visc = 4 * p.nu * r2 * mf[near] * fab / ((r2 + p.eta2_visc * h * h) * (rho_s + rho_f))
+        force[k] = a["mass"][s_] * ((pres[:, None] * r).sum(0) + (visc[:, None] * w).sum(0))
+        r3 = np.zeros((len(r2), 3))
+        w3 = np.zeros((len(r2), 3))
+        cols = [0, 2] if dim == 2 else [0, 1, 2]
+        r3[:, cols], w3[:, cols] = r, w
+        moment[k] = -0.5 * a["mass"][s_] * (visc[:, None] * np.cross(r3, w3)).sum(0)
+    return numpy_force_torque(a["wall_id"][solids], a["pos"][solids], force, moment,
+                              st.state.bodies["centre"], per, lo, hi, st.n_bodies)
+
+
 @pytest.mark.parametrize("dim", [2, 3])
-def test_force_torque_reduction_matches_numpy(dim):
-    """The per-body sums of the compiled pass (per-thread buffers, minimum image across
-    a periodic axis) equal a plain numpy sum over the same particles."""
+def test_body_force_and_torque_match_brute_force(dim):
+    """The fluid's force and torque on each grain, summed inside the pair pass on the
+    fluid side of each pair (per-thread rows, lever arms with the minimum image across a
+    periodic axis: one grain straddles it), equal a plain numpy sum over every
+    fluid-solid pair in reach, with 1 and 2 threads (round-off: 1e-9 relative)."""
+    dp = 0.01
+    L = 0.2
+    s = Scene(dim=dim, dp=dp, gravity=(0, 0, -9.81), fluid=Fluid(nu=1e-3))
+    s.set_periodic("x", 0.0, L)
+    if dim == 3:
+        s.set_periodic("y", 0.0, 0.12)
     rng = np.random.default_rng(dim)
-    n, nb = 3000, 7
-    lo, hi = np.zeros(dim), np.ones(dim)
-    periodic = np.zeros(dim, dtype=np.bool_)
-    periodic[0] = True
-    pos = rng.random((n, dim))
-    acc = rng.normal(size=(n, dim))
-    moment = rng.normal(size=(n, 3)) * 0.1      # the laminar lever-arm moments
-    mass = rng.random(n) + 0.5
-    body = rng.integers(0, nb, n).astype(np.int32)
-    centre = rng.random((nb, 3))
+    s.add_fluid(Box((0, 0, 0), (L, 0.12 if dim == 3 else 0, 0.12)),
+                velocity=lambda x: 0.05 * np.stack([np.sin(20 * x[:, 2]), 0 * x[:, 0],
+                                                    np.cos(15 * x[:, 0])], axis=1))
+    s.add_wall(Plane((0, 0, 0), (0, 0, 1), (0, 0, 0), (L, 0.12 if dim == 3 else 0, 0)),
+               name="bottom")
+    y = 0.06 if dim == 3 else 0.0
     if dim == 2:
-        centre[:, 1] = 0.0
-    items = rng.permutation(n)[: n - 100].astype(np.int64)   # some particles out of reach
-    normal_body = rng.normal(size=(n, dim)) * 0.02
-    surface2 = 0.02 ** 2
-    for threads in (1, 3):
-        bounds = np.linspace(0, items.size, threads + 1).round().astype(np.int64)
-        buf = np.zeros((threads, nb, 7))
-        force, torque, wet = np.zeros((nb, 3)), np.zeros((nb, 3)), np.zeros(nb)
-        sum_forces(items, bounds, body, pos, acc, moment, mass, centre, periodic, lo, hi,
-                   normal_body, surface2, buf, force, torque, wet)
-        surface = (normal_body[items] ** 2).sum(axis=1) < surface2
-        assert np.array_equal(wet, np.bincount(body[items][surface], minlength=nb))
-        f_ref, t_ref = numpy_force_torque(body[items], pos[items], acc[items], moment[items],
-                                          mass[items], centre, periodic, lo, hi, nb)
-        assert np.abs(force - f_ref).max() < 1e-12 * np.abs(f_ref).max()
-        assert np.abs(torque - t_ref).max() < 1e-12 * np.abs(t_ref).max()
+        s.add_grain(shapes.Disk(0.025), density=1300.0, position=(0.005, 0, 0.06), name="edge")
+        s.add_grain(shapes.Polygon([[-0.03, -0.02], [0.035, -0.02], [0.0, 0.03]]),
+                    density=800.0, position=(0.1, 0, 0.06), orientation=0.4, name="tri")
+    else:
+        s.add_grain(shapes.Sphere(0.025), density=1300.0, position=(0.005, y, 0.06), name="edge")
+        s.add_grain(shapes.Ellipsoid(0.035, 0.025, 0.02), density=800.0,
+                    position=(0.1, y, 0.06), name="ell")
+    params, state, _ = build(s)
+    for threads in (1, 2):
+        numba.set_num_threads(threads)
+        st = Stepper(params, state)
+        st.sort()
+        st.rates(0.0)
+        b = st.state.bodies
+        f_ref, t_ref = _brute_body_sums(st)
+        rows = np.flatnonzero(b["rigid"] > 0)
+        assert rows.size == 2
+        scale_f = np.abs(f_ref[rows]).max()
+        scale_t = np.abs(t_ref[rows]).max()
+        assert scale_f > 0 and scale_t > 0
+        assert np.abs(b["force"][rows] - f_ref[rows]).max() < 1e-9 * scale_f
+        assert np.abs(b["torque"][rows] - t_ref[rows]).max() < 1e-9 * scale_t
+        # the wall's too (forces only in a scene without torques on walls)
+        wall = st.wall_forces()[0]
+        assert np.abs(wall - f_ref[0, st.bodies.cols]).max() < 1e-9 * np.abs(f_ref[0]).max()
+    numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
 
 
 def _stirred_box():

@@ -219,12 +219,21 @@ def test_pair_and_mdbc_passes_match_brute_force(dim, periodic, wall_kind, visc, 
         a["rho"], a["vel_visc"] = rho_ref, vv_ref
     acc, drho, gradc, divr, amax2, tmax = brute_pairs(a, nf, p, lo, hi, per, active)
     items = np.concatenate([np.arange(nf), active])
-    for name, mine, ref in (("acc", stepper.acc, acc), ("drho", stepper.drho, drho)):
-        np.testing.assert_allclose(mine[items], ref[items], rtol=0,
-                                   atol=TOL * np.abs(ref[items]).max(), err_msg=name)
+    np.testing.assert_allclose(stepper.acc[:nf], acc[:nf], rtol=0,
+                               atol=TOL * np.abs(acc[:nf]).max(), err_msg="acc")
+    np.testing.assert_allclose(stepper.drho[items], drho[items], rtol=0,
+                               atol=TOL * np.abs(drho[items]).max(), err_msg="drho")
+    # the force on each wall, summed on the fluid side of each pair, is the sum of the
+    # brute-force pair forces its particles feel
+    f_ref = np.zeros((stepper.n_bodies, dim))
+    for k in range(dim):
+        f_ref[:, k] = np.bincount(a["wall_id"][active], weights=a["mass"][active] * acc[active, k],
+                                  minlength=stepper.n_bodies)
+    np.testing.assert_allclose(stepper.wall_forces(), f_ref, rtol=0,
+                               atol=TOL * np.abs(f_ref).max(), err_msg="wall forces")
     # solids out of reach get nothing
     idle = np.setdiff1d(solid_idx, active)
-    assert np.all(stepper.acc[idle] == 0.0) and np.all(stepper.drho[idle] == 0.0)
+    assert np.all(stepper.drho[idle] == 0.0)
     if shifting:
         np.testing.assert_allclose(stepper.gradc[:nf], gradc[:nf], rtol=0,
                                    atol=TOL * np.abs(gradc[:nf]).max())

@@ -1,14 +1,15 @@
 """Fluid -> body coupling: the force and torque the fluid exerts on each body, summed from
-its boundary particles (METHOD.md section 8): F = sum_k m_k a_k, T = sum_k (r_k - X) x
-m_k a_k + M_k, with a_k the pair-pass acceleration of solid particle k, which holds only
-the pair forces of its fluid neighbours (pressure and viscosity) and is exactly opposite
-to what it exerts on them, and M_k the pass's laminar moment that moves each (non-central)
-laminar pair force's lever arm from r_k to the pair's midpoint (fluid/interaction.py).
-r_k - X takes the minimum image across periodic axes.
+its boundary particles (METHOD.md section 8): F = sum_k f_k, T = sum_k (r_k - X) x f_k
++ M_k, with f_k the sum of the pair forces solid particle k feels from its fluid
+neighbours (pressure and viscosity), exactly opposite to what it exerts on them, and M_k
+the laminar moment that moves each (non-central) laminar pair force's lever arm from r_k
+to the pair's midpoint.
 
-One parallel pass over the solids with fluid in reach; each thread sums into its own row
-of a (threads, bodies, 7) buffer, reduced afterwards (no atomics, no Python loop). The
-seventh column counts each body's wetted surface particles (within dp of its surface,
+The pair pass (fluid/interaction.py) adds each fluid-solid pair's reaction into a
+(chunks, bodies, 6) buffer, one row of bodies per thread, with the lever arms r_k - X
+(minimum image across periodic axes) that `solid_arms` sets before it; `reduce_chunks`
+sums the threads' rows (no atomics, no Python loop). `count_wetted` counts each body's
+wetted surface particles (in the fluid's reach, within dp of its surface:
 |normal_body| < 2 dp), for the rigid-rotation torque the stepper adds."""
 import numpy as np
 from numba import njit, prange
@@ -17,52 +18,25 @@ from ..neighbours import min_image
 
 
 @njit(cache=True, parallel=True)
-def body_force_torque(items, bounds, body, pos, acc, moment, mass, centre, periodic, lo, hi,
-                      normal_body, surface2, buf):
-    """buf[c, b] = (F, T, wetted surface particles) of body b (lab 3-vectors) summed over
-    the solid particles items[bounds[c] : bounds[c+1]]; `moment` (lab 3-vectors) is each
-    particle's torque beyond (r - X) x m a (the laminar lever-arm shift of the pair pass);
-    periodic, lo, hi per array column; a particle is on the surface where
-    |normal_body|^2 < surface2."""
+def solid_arms(items, n_items, body, pos, centre, periodic, lo, hi, arm):
+    """arm[i] = r_i - X_body(i) (lab 3-vector, minimum image) of the solids items[:n_items]."""
     dim = pos.shape[1]
-    for c in prange(bounds.size - 1):
-        buf[c, :, :] = 0.0
-        for k in range(bounds[c], bounds[c + 1]):
-            i = items[k]
-            b = body[i]
-            m = mass[i]
-            if dim == 2:
-                f0, f1, f2 = m * acc[i, 0], 0.0, m * acc[i, 1]
-                r0 = min_image(pos[i, 0] - centre[b, 0], 0, periodic, lo, hi)
-                r1 = 0.0
-                r2 = min_image(pos[i, 1] - centre[b, 2], 1, periodic, lo, hi)
-            else:
-                f0, f1, f2 = m * acc[i, 0], m * acc[i, 1], m * acc[i, 2]
-                r0 = min_image(pos[i, 0] - centre[b, 0], 0, periodic, lo, hi)
-                r1 = min_image(pos[i, 1] - centre[b, 1], 1, periodic, lo, hi)
-                r2 = min_image(pos[i, 2] - centre[b, 2], 2, periodic, lo, hi)
-            buf[c, b, 0] += f0
-            buf[c, b, 1] += f1
-            buf[c, b, 2] += f2
-            buf[c, b, 3] += r1 * f2 - r2 * f1 + moment[i, 0]
-            buf[c, b, 4] += r2 * f0 - r0 * f2 + moment[i, 1]
-            buf[c, b, 5] += r0 * f1 - r1 * f0 + moment[i, 2]
-            n2 = 0.0
-            for k2 in range(dim):
-                n2 += normal_body[i, k2] * normal_body[i, k2]
-            if n2 < surface2:
-                buf[c, b, 6] += 1.0
+    for k in prange(n_items):
+        i = items[k]
+        b = body[i]
+        if dim == 2:
+            arm[i, 0] = min_image(pos[i, 0] - centre[b, 0], 0, periodic, lo, hi)
+            arm[i, 1] = 0.0
+            arm[i, 2] = min_image(pos[i, 1] - centre[b, 2], 1, periodic, lo, hi)
+        else:
+            for d in range(3):
+                arm[i, d] = min_image(pos[i, d] - centre[b, d], d, periodic, lo, hi)
 
 
 @njit(cache=True)
-def reduce_chunks(buf, force, torque, wet):
-    """force[b], torque[b], wet[b] = the sums over threads of buf[:, b]."""
-    nb = buf.shape[1]
-    for b in range(nb):
-        w = 0.0
-        for c in range(buf.shape[0]):
-            w += buf[c, b, 6]
-        wet[b] = w
+def reduce_chunks(buf, force, torque):
+    """force[b], torque[b] = the sums over chunks of buf[:, b, 0:3] and buf[:, b, 3:6]."""
+    for b in range(buf.shape[1]):
         for d in range(3):
             f = 0.0
             t = 0.0
@@ -73,24 +47,29 @@ def reduce_chunks(buf, force, torque, wet):
             torque[b, d] = t
 
 
-def sum_forces(items, bounds, body, pos, acc, moment, mass, centre, periodic, lo, hi,
-               normal_body, surface2, buf, force, torque, wet):
-    """Per-body fluid force and torque into `force`, `torque` (nb, 3), and the count of
-    wetted surface particles into `wet` (nb)."""
-    body_force_torque(items, bounds, body, pos, acc, moment, mass, centre, periodic, lo, hi,
-                      normal_body, surface2, buf)
-    reduce_chunks(buf, force, torque, wet)
-    return force, torque
+@njit(cache=True)
+def count_wetted(items, n_items, body, normal_body, surface2, wet):
+    """wet[b] = the solids items[:n_items] of body b with |normal_body|^2 < surface2."""
+    wet[:] = 0.0
+    dim = normal_body.shape[1]
+    for k in range(n_items):
+        i = items[k]
+        n2 = 0.0
+        for d in range(dim):
+            n2 += normal_body[i, d] * normal_body[i, d]
+        if n2 < surface2:
+            wet[body[i]] += 1.0
 
 
-def numpy_force_torque(body, pos, acc, moment, mass, centre, periodic, lo, hi, n_bodies):
-    """The same sums, by plain numpy over all given particles (the reference the tests
-    compare the compiled pass with)."""
+def numpy_force_torque(body, pos, force, moment, centre, periodic, lo, hi, n_bodies):
+    """Per-body force and torque, by plain numpy, from per-particle forces `force` (dim
+    columns) and extra moments `moment` (lab 3-vectors) of the given particles: the
+    reference the tests compare the compiled pass with."""
     dim = pos.shape[1]
     cols = [0, 2] if dim == 2 else [0, 1, 2]
     f = np.zeros((len(body), 3))
     r = np.zeros((len(body), 3))
-    f[:, cols] = mass[:, None] * acc
+    f[:, cols] = force
     d = pos - centre[body][:, cols]
     for k in range(dim):
         if periodic[k]:
@@ -98,8 +77,8 @@ def numpy_force_torque(body, pos, acc, moment, mass, centre, periodic, lo, hi, n
             d[:, k] -= length * np.round(d[:, k] / length)
     r[:, cols] = d
     t = np.cross(r, f) + moment
-    force = np.zeros((n_bodies, 3))
-    torque = np.zeros((n_bodies, 3))
-    np.add.at(force, body, f)
-    np.add.at(torque, body, t)
-    return force, torque
+    out_f = np.zeros((n_bodies, 3))
+    out_t = np.zeros((n_bodies, 3))
+    np.add.at(out_f, body, f)
+    np.add.at(out_t, body, t)
+    return out_f, out_t

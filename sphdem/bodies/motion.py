@@ -20,7 +20,7 @@ import numpy as np
 
 from . import contact as dem
 from . import rigid
-from .coupling import sum_forces
+from .coupling import count_wetted, reduce_chunks
 
 
 class RigidBodies:
@@ -49,7 +49,6 @@ class RigidBodies:
                         for k in ("centre", "quat", "vel", "angmom", "omega")}
         self.external = (np.zeros((nb, 3)) if p.body_external is None
                          else np.asarray(p.body_external, float))
-        self.force_buf = np.zeros((0, nb, 7))
         self.wet = np.zeros(nb)
         # lab-frame (x, y, z) periodicity for the centres
         self.periodic3 = np.zeros(3, dtype=np.bool_)
@@ -101,20 +100,17 @@ class RigidBodies:
         if self.move:
             table[self.moving] = self.state.bodies["vel"][self.moving][:, self.cols]
 
-    def sum_forces(self, active, chunks, acc, moment):
-        """The fluid's force and torque on every body into the table, from the solids
-        `active` (the pair pass's accelerations `acc` and laminar lever-arm moments
-        `moment`), plus the rigid-rotation torque the laminar term misses (module
-        docstring)."""
+    def sum_forces(self, active, n_active, body_buf):
+        """The fluid's force and torque on every body into the table, from the pair pass's
+        per-thread sums `body_buf` (bodies/coupling.py), plus the rigid-rotation torque
+        the laminar term misses (module docstring); `active[:n_active]`: the solids in the
+        fluid's reach."""
         t0 = time.perf_counter()
         a, b = self.state.arrays, self.state.bodies
-        g = self.grid
-        if self.force_buf.shape[0] != chunks.size - 1:
-            self.force_buf = np.zeros((chunks.size - 1, self.n, 7))
-        sum_forces(active, chunks, a["wall_id"], a["pos"], acc, moment, a["mass"], b["centre"],
-                   g.periodic, g.lo, g.hi, a["normal_body"], self.surface2, self.force_buf,
-                   b["force"], b["torque"], self.wet)
+        reduce_chunks(body_buf, b["force"], b["torque"])
         if self.spin_drag is not None:
+            count_wetted(active, n_active, a["wall_id"], a["normal_body"], self.surface2,
+                         self.wet)
             rows = self.noslip_rigid
             factor = self.spin_drag * self.wet[rows] / np.maximum(self.surface_count, 1)
             b["torque"][rows] -= factor[:, None] * b["omega"][rows]
@@ -195,10 +191,8 @@ class RigidBodies:
         # prescribed grains drift at their mean velocity over the step (as rigid.py)
         b["vel"][presc] = 0.5 * (n["vel"][presc] + b["vel"][presc])
         free_rows = m[free[m] > 0]
-        R = np.zeros((3, 3))
-        for row in free_rows:
-            rigid._omega_from_angmom(b["quat"][row], self.inv_inertia[row], b["angmom"][row],
-                                     b["omega"][row], R)
+        rigid.omegas_from_angmom(free_rows, b["quat"], self.inv_inertia, b["angmom"],
+                                 b["omega"])
         held_force = b["force"] + self.external
         held_torque = b["torque"]
         nsub = c.n_substeps(dt, self.max_speed())

@@ -114,6 +114,14 @@ def _omega_from_angmom(q, inv_inertia, L, omega, R):
         omega[k] = R[k, 0] * b0 + R[k, 1] * b1 + R[k, 2] * b2
 
 
+@njit(cache=True)
+def omegas_from_angmom(rows, quat, inv_inertia, angmom, omega):
+    """omega[b] = R I^-1 R^T L[b] for the bodies `rows`."""
+    R = np.zeros((3, 3))
+    for b in rows:
+        _omega_from_angmom(quat[b], inv_inertia[b], angmom[b], omega[b], R)
+
+
 def angular_momentum(quat, inertia, omega):
     """L = R I R^T omega for every body (numpy; at build and for diagnostics)."""
     rot = np.zeros((quat.shape[0], 3, 3))

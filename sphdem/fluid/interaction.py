@@ -10,21 +10,26 @@ fluid in reach, and their neighbours, that computes in a single sweep of memory
   (r^2 + eta^2)| (the force and acoustic time-step criteria), so no serial reduction
   follows the pass.
 
-Fluid particles see fluid and solid neighbours; solid particles see fluid neighbours only
-(solids never interact with solids). For a solid particle `acc` holds the acceleration
-the fluid gives it (pressure + viscosity, no gravity), so m * acc summed over a body is
-the force the fluid exerts on it; every pair term is antisymmetric, so that force is
-exactly opposite to what the body exerts on the fluid (except with the renormalised
-laminar operator, whose per-particle factor on the fluid side breaks that symmetry by the
-factor's deviation from 1, ~1 %).
+Fluid particles see fluid and solid neighbours; solid particles never interact with
+solids. The force of the fluid on the solids is summed where the pair is evaluated, on
+the fluid side: each fluid-solid pair adds its reaction -m_a (pf r_ab + vf w_ab) to the
+force of the solid's body (and, in a scene with grains, its torque about the body's centre,
+from the lever arm `arm` = r_b - X that bodies/coupling.py sets), into one
+(bodies, 6) row of `body_buf` per chunk (thread), reduced afterwards. So the body's force
+is exactly opposite to what it exerts on the fluid (except with the renormalised laminar
+operator, whose per-particle factor on the fluid side is not applied to the reaction:
+~1 % of the laminar part), and solids do not gather their neighbours a second time:
+only DBC walls, whose density follows continuity, are items of the pass themselves
+(their rho_b * sum V v.grad W). Before this, each active solid re-evaluated its fluid
+pairs; with 2000 grains in 100k fluid particles that was 1.5 M extra pair visits a pass.
 
 Torque on a solid: the laminar pair force is along w_ab, not r_ab, so where along the
 pair it acts matters. Applied at the solid particle (inside the body) the laminar torque
 of a rigidly co-rotating fluid on a lattice disk came out 6-18 % short of its 2 mu V omega
 at a/dp = 16-5 (so -0.028 to -0.088 of 4 pi mu a^2 omega net), an O(h/a) error in the
-lever arm. The pair pass therefore also returns, per solid particle, the laminar moment
--m_a/2 sum_b vf r_ab x w_ab that moves each pair's lever arm to its midpoint, the
-surface between the two particles (bodies/coupling.py adds it to the body's torque).
+lever arm. Each pair's laminar reaction therefore also adds the moment
+-m_a vf/2 r_ab x w_ab, which moves its lever arm to the pair's midpoint, the surface
+between the two particles.
 
 The laminar term takes its own regulariser eta2_visc (in units of h^2): with the usual
 eta^2 = 0.01 h^2 it underestimates the Laplacian of a parabolic profile by 2.0 % at any
@@ -89,9 +94,11 @@ def momentum_pair(laminar, artificial, mb, pa, pb, rhoa, rhob, inv_rhoa, inv_rho
 
 @njit(cache=True, inline="always", fastmath=FASTMATH)
 def neighbour_sums(a_fluid, b_fluid, flags, k, pa_, sums, b0, b1, sx, sy, sz,
-                   pos, vel, vel_visc, rho, inv_rho, press, mass):
+                   pos, vel, vel_visc, rho, inv_rho, press, mass, ma, body_of, arm, bbuf):
     """Adds the pairs (a, b), b = b0 .. b1 - 1 imaged by (sx, sy, sz), to `sums` and
-    returns it. a_fluid, b_fluid and flags = (three_d, laminar, artificial, ddt,
+    returns it; for a fluid a and solid b, adds b's reaction (force, and with torques
+    the torque about its body's centre, lever arm arm[b]) to bbuf[body_of[b]] (ma: the
+    mass of a). a_fluid, b_fluid and flags = (three_d, laminar, artificial, ddt,
     hydrostatic, shifting, renormalised, torques) are constants where the kernel calls it,
     so each of its three uses (fluid-fluid, fluid-solid, solid-fluid) compiles to a loop
     without their branches.
@@ -144,12 +151,24 @@ def neighbour_sums(a_fluid, b_fluid, flags, k, pa_, sums, b0, b1, sx, sy, sz,
         lx += vf * wx
         ly += vf * wy
         lz += vf * wz
-        if not a_fluid and laminar and torques:
-            # a solid's laminar moment sum_b vf r_ab x w_ab (in the grad C slots, which
-            # solids do not use): the lever-arm shift to the pair's midpoint (module doc)
-            gcx += vf * (ry * wz - rz * wy)
-            gcy += vf * (rz * wx - rx * wz)
-            gcz += vf * (rx * wy - ry * wx)
+        if a_fluid and not b_fluid:
+            # the reaction on solid b, into its body's row (module docstring)
+            fx = -ma * (pf * rx + vf * wx)
+            fy = -ma * (pf * ry + vf * wy)
+            fz = -ma * (pf * rz + vf * wz)
+            bb = body_of[b]
+            bbuf[bb, 0] += fx
+            bbuf[bb, 1] += fy
+            bbuf[bb, 2] += fz
+            if torques:
+                ex = arm[b, 0]
+                ey = arm[b, 1]
+                ez = arm[b, 2]
+                # arm x F, and the laminar lever-arm shift to the pair's midpoint
+                hk = 0.5 * ma * vf
+                bbuf[bb, 3] += ey * fz - ez * fy - hk * (ry * wz - rz * wy)
+                bbuf[bb, 4] += ez * fx - ex * fz - hk * (rz * wx - rx * wz)
+                bbuf[bb, 5] += ex * fy - ey * fx - hk * (rx * wy - ry * wx)
         if a_fluid:
             if shifting:
                 gcx += volb * fab * rx
@@ -177,20 +196,20 @@ def pair_pass(variant):
     flags = (three_d, bool(variant.laminar), bool(variant.artificial),
              variant.diffusion != "none", variant.diffusion == "fourtakas",
              bool(variant.shifting), bool(variant.renormalised), bool(variant.torques))
-    lever_moments = flags[1] and flags[7]
     shifting = flags[5]
     renormalised = flags[6]
 
     @njit(cache=True, parallel=True, fastmath=FASTMATH)
     def pair_kernel(pos, vel, vel_visc, rho, inv_rho, press, mass, kind, n_fluid, active,
-                    bounds, fluid_start, solid_start, st, prm, acc, moment, drho, gradc, divr,
-                    work, chunk_max):
+                    bounds, fluid_start, solid_start, st, prm, acc, drho, gradc, divr,
+                    body_of, arm, body_buf, work, chunk_max):
         """Items [0, n_fluid) are the fluid particles, items n_fluid + k the solid
         active[k]; chunk c (one per thread) takes items bounds[c] .. bounds[c+1] - 1.
-        Writes acc, drho (and gradc, divr with shifting) of every item, with laminar
-        viscosity in a scene with grains the lever-arm moment (lab x, y, z) of every solid
-        item into `moment` (left as it is otherwise), work[item] = the
-        candidates it visited, chunk_max[c] = (max fluid |a|^2, max time-step factor)."""
+        Writes acc, drho (and gradc, divr with shifting) of every fluid item, drho of
+        every DBC wall item, body_buf[c] = the (force, torque) lab 3-vectors of every body
+        from chunk c's fluid pairs (torque only with torques; arm[b] = r_b - X of the
+        active solids), work[item] = the candidates it visited, chunk_max[c] = (max fluid
+        |a|^2, max time-step factor)."""
         h = prm.h
         alpha = wendland_alpha(h, dim)
         k = (h, 1.0 / h, -5.0 * alpha / (h * h), 0.01 * h * h, prm.eta2_visc * h * h,
@@ -200,6 +219,8 @@ def pair_pass(variant):
         zero = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         for c in prange(bounds.size - 1):
             cell_lo, cell_hi, run_shift = run_buffers()
+            bbuf = body_buf[c]
+            bbuf[:, :] = 0.0
             amax2 = 0.0
             tmax = 0.0
             # fluid items: fluid and solid neighbours
@@ -207,6 +228,7 @@ def pair_pass(variant):
                 xa, ya, za = point_xyz(pos[a], dim)
                 uxa, uya, uza = point_xyz(vel[a], dim)
                 pa_ = (xa, ya, za, uxa, uya, uza, uxa, uya, uza, rho[a], inv_rho[a], press[a])
+                ma = mass[a]
                 sums = zero
                 visited = 0
                 nr = stencil_runs(xa, ya, za, st, cell_lo, cell_hi, run_shift)
@@ -218,10 +240,12 @@ def pair_pass(variant):
                     visited += f1 - f0 + s1 - s0
                     sums = neighbour_sums(True, True, flags, k, pa_, sums, f0, f1,
                                           run_shift[r, 0], run_shift[r, 1], run_shift[r, 2],
-                                          pos, vel, vel_visc, rho, inv_rho, press, mass)
+                                          pos, vel, vel_visc, rho, inv_rho, press, mass,
+                                          ma, body_of, arm, bbuf)
                     sums = neighbour_sums(True, False, flags, k, pa_, sums, s0, s1,
                                           run_shift[r, 0], run_shift[r, 1], run_shift[r, 2],
-                                          pos, vel, vel_visc, rho, inv_rho, press, mass)
+                                          pos, vel, vel_visc, rho, inv_rho, press, mass,
+                                          ma, body_of, arm, bbuf)
                 ax, ay, az, cont, diff, gcx, gcy, gcz, div, tv_max, lx, ly, lz = sums
                 work[a] = visited
                 if renormalised:
@@ -253,9 +277,12 @@ def pair_pass(variant):
                     amax2 = a2 if math.isfinite(a2) else math.inf
                 if not (tv_max <= tmax):
                     tmax = tv_max if math.isfinite(tv_max) else math.inf
-            # solid items: fluid neighbours only
+            # solid items: DBC walls only (continuity), fluid neighbours only
             for item in range(max(bounds[c], n_fluid), bounds[c + 1]):
                 a = active[item - n_fluid]
+                if kind[a] != WALL_DBC:
+                    work[item] = 0
+                    continue
                 xa, ya, za = point_xyz(pos[a], dim)
                 uxa, uya, uza = point_xyz(vel[a], dim)
                 wxa, wya, wza = point_xyz(vel_visc[a], dim)
@@ -269,22 +296,10 @@ def pair_pass(variant):
                     visited += f1 - f0
                     sums = neighbour_sums(False, True, flags, k, pa_, sums, f0, f1,
                                           run_shift[r, 0], run_shift[r, 1], run_shift[r, 2],
-                                          pos, vel, vel_visc, rho, inv_rho, press, mass)
-                ax = sums[0] + sums[10]
-                ay = sums[1] + sums[11]
-                az = sums[2] + sums[12]
-                cont = sums[3]
+                                          pos, vel, vel_visc, rho, inv_rho, press, mass,
+                                          mass[a], body_of, arm, bbuf)
                 work[item] = visited
-                if lever_moments:
-                    half_m = -0.5 * mass[a]
-                    moment[a, 0] = half_m * sums[5]
-                    moment[a, 1] = half_m * sums[6]
-                    moment[a, 2] = half_m * sums[7]
-                acc[a, 0] = ax
-                acc[a, iz] = az
-                if three_d:
-                    acc[a, 1] = ay
-                drho[a] = rho[a] * cont if kind[a] == WALL_DBC else 0.0
+                drho[a] = rho[a] * sums[3]
             chunk_max[c, 0] = amax2
             chunk_max[c, 1] = tmax
 
