@@ -242,8 +242,13 @@ def test_floating_disk_draught():
     """A disk of half the fluid's density floats with its centre at the free surface
     (Archimedes: half its area submerged, draught = R). Measured at dp = R/4: draught
     0.954 R at t = 1 s with layered boundary particles (0.933 R with the lattice, whose
-    hole in the fluid is 3.45 % too large); asserted within 7 %; the issue's 2 % is not
-    met (the surface is taken half a spacing above the top particles)."""
+    hole in the fluid is 3.45 % too large); asserted within 7 %. The issue's 2 % is not
+    met at 1 s, and not for want of resolution: at dp = R/8 the draught is 0.952 R at
+    1 s, the R/4 history to 0.002 R. The disk is still creeping down: 0.961 / 0.971 /
+    0.978 R averaged over t = 1-2 / 3-4 / 11-12 s (nu = 1e-2; with nu = 1e-3, 0.975 and
+    0.982 over 2-3 and 7-8 s; tripling the density diffusion speeds it up by ~10 % only),
+    far slower than a Stokes estimate of its heave relaxation (~0.1 s); the cause of the
+    creep is not known."""
     W, R, dp = 0.4, 0.04, 0.01
     s = _tank_with_grain(dp, 500.0, 0.31)
     s.t_end, s.output_interval = 1.0, 0.5
