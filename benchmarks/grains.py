@@ -7,10 +7,19 @@ Reports the time per step, particle-steps per second, and the body pass (force s
 Newton-Euler, particle placement) per step, by thread count:
 
     python benchmarks/grains.py [--fluid 100000] [--grains 0 100 2000] [--threads 1 2]
+        [--repo /path/to/other/checkout]
+
+--repo times another checkout's package on the same scenes: run it alternately with this
+checkout and with the other, several times, to compare two revisions (benchmarks/README).
 """
 import argparse
 import math
+import os
+import sys
 import time
+
+if "--repo" in sys.argv:        # before sphdem is imported: the checkout to time
+    sys.path.insert(0, os.path.abspath(sys.argv[sys.argv.index("--repo") + 1]))
 
 import numba
 import numpy as np
@@ -59,7 +68,10 @@ def main():
     ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--steps", type=int, default=10, help="steps per block")
     ap.add_argument("--rounds", type=int, default=5)
+    ap.add_argument("--repo", default=None, help="checkout whose sphdem is timed")
     args = ap.parse_args()
+    import sphdem
+    print(f"sphdem from {os.path.dirname(os.path.dirname(sphdem.__file__))}")
     steppers = {}
     for n in args.grains:
         params, state, info = build(channel(args.fluid, n))

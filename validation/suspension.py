@@ -33,6 +33,10 @@ LEVELS = {
     "d6": {"n_diameter": 6, "phi": (0.2, 0.4), "seed": (1,)},
     "d8": {"n_diameter": 8, "phi": (0.1, 0.2, 0.3, 0.4, 0.5), "seed": (1, 2, 3)},
     "d16": {"n_diameter": 16, "phi": (0.2, 0.4), "seed": (1,)},
+    # d8 run four times longer (strain ~3 instead of ~0.7 at phi = 0.4): is the shortfall
+    # at phi >= 0.3 a microstructure that has not formed yet? Pure fluid: d8's.
+    "d8_long": {"n_diameter": 8, "phi": (0.3, 0.4), "seed": (1,), "set": ("t_visc=4",),
+                "pure": "d8"},
 }
 PHI_M = 0.82
 FIT_UP_TO = 0.4        # the targets (and the fit) stop at phi = 0.4
@@ -45,17 +49,18 @@ def krieger_dougherty(phi, phi_m):
 def run_level(level, workers):
     from sphdem.sweep import sweep
     spec = LEVELS[level]
-    fixed = [f"n_diameter={spec['n_diameter']}"]
+    fixed = [f"n_diameter={spec['n_diameter']}"] + list(spec.get("set", ()))
     sweep(CASE, [f"phi={','.join(map(str, spec['phi']))}",
                  f"seed={','.join(map(str, spec['seed']))}"] + fixed,
           os.path.join(RUNS_DIR, level), workers=workers, progress=True)
-    sweep(CASE, ["phi=0"] + fixed, os.path.join(RUNS_DIR, f"{level}_pure"), workers=1,
-          progress=False)
+    if "pure" not in spec:
+        sweep(CASE, ["phi=0"] + fixed, os.path.join(RUNS_DIR, f"{level}_pure"), workers=1,
+              progress=False)
 
 
 def load(level):
     """The completed runs of a level: {'pure': summary or None, 'runs': [summary, ...]}."""
-    pure = completed_runs(os.path.join(RUNS_DIR, f"{level}_pure"))
+    pure = completed_runs(os.path.join(RUNS_DIR, f"{LEVELS[level].get('pure', level)}_pure"))
     return {"pure": pure[0] if pure else None,
             "runs": completed_runs(os.path.join(RUNS_DIR, level))}
 
@@ -136,7 +141,8 @@ def level_section(level, data):
                      f"{row['gap_over_dp_mean']:.2f}", f"{row['strain']:.2f}",
                      f"{100 * row['window_drift_rel']:.1f} %", f"{row['wall_seconds']:.0f}"])
     n = LEVELS[level]["n_diameter"]
-    md = [f"### D = {n} dp ({level})\n",
+    extra = ", ".join(LEVELS[level].get("set", ()))
+    md = [f"### D = {n} dp ({level}{': ' + extra if extra else ''})\n",
           "Pure fluid (phi = 0): U / U0 = "
           + (f"{pure['mean_velocity'] / pure['mean_velocity_pure']:.4f} (SPH against plane "
              f"Poiseuille; {pure['n_particles']} particles, {pure['wall_seconds']:.0f} s)"
