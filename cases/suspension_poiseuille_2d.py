@@ -13,7 +13,13 @@ fluid velocity (u_max, as Fig. S4), which a suspension's blunted profile biases 
 References, both for disks ([eta] = 2):
 * Krieger & Dougherty (1959): mu_r = (1 - phi/phi_m)^(-[eta] phi_m), phi_m the random close
   packing of disks (`phi_m`, 0.82 by default; the validation fits it too);
-* Einstein's dilute limit, 1 + [eta] phi (for disks, the 2D analogue; Brady 1984).
+* Einstein's dilute limit, 1 + [eta] phi (for disks, the 2D analogue; Brady 1984);
+* Krieger-Dougherty in the channel (`mu_r_kd_confined`, `mu_r_umax_kd_confined`): the
+  same law applied to the local area fraction, which falls to 0 at the plates because a
+  disk centre stays a radius away from them (sphdem.analytic.confined_krieger_dougherty).
+  In a 10 D channel those depleted layers, where the shear is largest, lower the
+  flux-based mu_r by 4-40 % at phi = 0.1-0.5: the bulk law is not what this channel can
+  show.
 
 Where the method fails (reported, not hidden): a gap under 2h between two grains, or a
 grain and a wall, holds no resolved fluid, so its lubrication force is missing and only the
@@ -32,6 +38,7 @@ import math
 import numpy as np
 
 from sphdem import Box, Fluid, Plane, Scene
+from sphdem.analytic import confined_krieger_dougherty, krieger_dougherty
 from sphdem.bodies.materials import material
 from sphdem.bodies.packing import Uniform, pack
 
@@ -69,11 +76,6 @@ def umax0(p):
 
 def body_force(p):
     return 8.0 * p["nu"] * umax0(p) / geometry(p)[1] ** 2
-
-
-def krieger_dougherty(phi, phi_m, intrinsic=INTRINSIC_VISCOSITY):
-    """Krieger & Dougherty (1959) relative viscosity."""
-    return (1.0 - np.asarray(phi, float) / phi_m) ** (-intrinsic * phi_m)
 
 
 def einstein(phi, intrinsic=INTRINSIC_VISCOSITY):
@@ -166,16 +168,22 @@ def evaluate(run):
     half = t >= late + 0.5 * (t[-1] - late)
     drift = float(abs(u[half].mean() - u[window & ~half].mean()) / U)
     phi_real = len(run.grains) * math.pi * (0.5 * p["D"]) ** 2 / (W * L)
-    kd = float(krieger_dougherty(phi_real, p["phi_m"]))
+    kd = float(krieger_dougherty(phi_real, p["phi_m"], INTRINSIC_VISCOSITY))
+    kd_confined, kd_confined_umax = confined_krieger_dougherty(
+        phi_real, p["W_over_D"], p["phi_m"], INTRINSIC_VISCOSITY)
     mu_r = U0 / U
     strain = 2.0 * U * 1.5 * t[-1] / W     # mean |du/dz| = 2 u_max / W, u_max ~ 1.5 U
     out = {
-        "reference": "Krieger & Dougherty (1959), [eta] = 2 (disks); Einstein 1 + 2 phi",
+        "reference": "Krieger & Dougherty (1959), [eta] = 2 (disks), in bulk and with the "
+                     "channel's wall-depleted concentration profile "
+                     "(analytic.confined_krieger_dougherty); Einstein 1 + 2 phi",
         "phi_placed": phi_real, "n_grains": len(run.grains),
         "mu_r": mu_r, "mu_r_spread": float(mu_r * spread / U),
         "mu_r_umax": umax0(p) / umax,
         "mu_r_kd": kd, "mu_r_einstein": float(einstein(phi_real)),
         "kd_rel_error": (mu_r - kd) / kd,
+        "mu_r_kd_confined": kd_confined, "mu_r_umax_kd_confined": kd_confined_umax,
+        "kd_confined_rel_error": (mu_r - kd_confined) / kd_confined,
         "mean_velocity": U, "mean_velocity_pure": U0, "u_max": umax, "u_max_pure": umax0(p),
         "window_drift_rel": drift, "strain": strain,
         "reynolds_mixture": umax * W / nu,

@@ -75,3 +75,40 @@ def profile_errors(u_sim, u_ref, scale):
     """L-infinity and L2 errors of a profile relative to `scale` (e.g. u_max)."""
     e = np.asarray(u_sim) - np.asarray(u_ref)
     return float(np.max(np.abs(e)) / scale), float(np.sqrt(np.mean(e ** 2)) / scale)
+
+
+def krieger_dougherty(phi, phi_m=0.82, intrinsic=2.0):
+    """Relative viscosity (1 - phi/phi_m)^(-[eta] phi_m) (Krieger & Dougherty 1959);
+    [eta] = 2 for disks, 2.5 for spheres."""
+    return (1.0 - np.asarray(phi, float) / phi_m) ** (-intrinsic * phi_m)
+
+
+def confined_krieger_dougherty(phi, width_over_d, phi_m=0.82, intrinsic=2.0, n=None):
+    """(flux-based, centreline-based) relative viscosity of plane Poiseuille flow of a
+    disk suspension (2D) of mean area fraction phi between plates width_over_d diameters
+    apart, whose local viscosity is Krieger & Dougherty's at the local area fraction
+    phi(y), with the disk centres spread uniformly over [a, W - a]: a disk cannot come
+    closer to a plate than its radius a, so phi(y) rises from 0 at the plates over 2a
+    (the chord coverage of the centres, scaled to the mean phi). The depleted layers sit
+    where the shear is largest, so a flux-based mu_r = Q0/Q falls below the bulk
+    value (Vand 1948's wall effect): at W = 10 D, 1.19 / 1.43 / 1.75 / 2.19 / 2.79 at
+    phi = 0.1 ... 0.5 against 1.24 / 1.58 / 2.11 / 3.00 / 4.68 in bulk."""
+    a = 0.5 / width_over_d            # radius in units of W
+    # at least 20 points across a radius (the trapezoid rule's error ~ 1/n^2)
+    y = np.linspace(0.0, 1.0, n or max(4001, int(40 * width_over_d) + 1))
+
+    def chord_integral(s):            # int_0^s 2 sqrt(a^2 - t^2) dt, s clipped to [-a, a]
+        s = np.clip(s, -a, a)
+        return s * np.sqrt(a * a - s * s) + a * a * np.arcsin(s / a)
+
+    cover = chord_integral(y - a) - chord_integral(y - 1.0 + a)
+    local = phi * cover / np.trapezoid(cover, y)
+    if local.max() >= phi_m:
+        raise ValueError(f"phi = {phi} in a {width_over_d} D channel reaches phi_m = {phi_m} "
+                         f"locally ({local.max():.3f}); no Krieger-Dougherty viscosity there")
+    mu = krieger_dougherty(local, phi_m, intrinsic)
+    # tau = G (y - 1/2) with G = 1, mu0 = 1: du/dy = -(y - 1/2) / mu, u(0) = 0
+    dudy = -(y - 0.5) / mu
+    u = np.concatenate([[0.0], np.cumsum(0.5 * (dudy[1:] + dudy[:-1]) * np.diff(y))])
+    flux = np.trapezoid(u, y)
+    return float((1.0 / 12.0) / flux), float((1.0 / 8.0) / u.max())

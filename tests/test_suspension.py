@@ -5,9 +5,10 @@
 Measured here: the pure fluid flows at 1/0.993 of plane Poiseuille's flux; at phi = 0.31
 (10 disks) mu_r = 1.47 (1.62 with lattice-filled disks, whose hole in the fluid was too
 large), below Krieger-Dougherty's 2.21 and 0.90 of Einstein's 1.63: the channel is narrow
-(the disks cannot reach the walls, where the shear is highest) and 46 % of the near gaps
-are under 2h, where lubrication is not resolved (the validation report shows how that
-error grows with phi)."""
+(the disks cannot reach the walls, where the shear is highest: the same law with this
+channel's wall-depleted profile gives 1.58, 7 % above mu_r: analytic.confined_krieger_dougherty)
+and 46 % of the near gaps are under 2h, where lubrication is not resolved (the validation
+report shows how that error grows with phi)."""
 import pytest
 
 COARSE = {"n_diameter": 6, "W_over_D": 5.0, "t_visc": 0.8, "average": 0.5}
@@ -28,6 +29,25 @@ def test_disks_raise_the_viscosity_between_einstein_and_krieger_dougherty(case, 
     # looser than the validation's 10 %: above 0.85 x Einstein's dilute value (no grain
     # coupling would give 1) and not above Krieger-Dougherty by more than 10 %
     assert 0.85 * summary["mu_r_einstein"] < summary["mu_r"] < 1.1 * summary["mu_r_kd"]
+    # and within 10 % of the same law in this narrow channel, depleted layers included
+    assert abs(summary["kd_confined_rel_error"]) < 0.10, summary["mu_r_kd_confined"]
     assert summary["window_drift_rel"] < 0.05
     # the failure the report maps: gaps under 2h exist at this fraction
     assert 0.0 < summary["unresolved_gap_fraction"] < 1.0
+
+
+def test_confined_krieger_dougherty_limits():
+    """The channel reference (sphdem.analytic.confined_krieger_dougherty): no disks, no
+    change (1 to the quadrature's 1e-6); the wall-depleted layers are a fixed number of radii thick, so
+    the flux-based mu_r approaches the bulk Krieger-Dougherty law as the channel widens,
+    its deficit falling as D / W (x10 wider, ~x10 smaller); in a 10 D channel it lies well
+    below the bulk law (at phi = 0.4: 2.19 against 3.00)."""
+    from sphdem.analytic import confined_krieger_dougherty, krieger_dougherty
+    assert confined_krieger_dougherty(0.0, 10.0) == pytest.approx((1.0, 1.0), abs=1e-6)
+    bulk = float(krieger_dougherty(0.3))
+    gaps = [bulk - confined_krieger_dougherty(0.3, w)[0] for w in (100.0, 1000.0)]
+    assert 0 < gaps[1] < gaps[0] and gaps[0] / gaps[1] == pytest.approx(10.0, rel=0.1)
+    assert gaps[1] / bulk < 0.01
+    flux, centre = confined_krieger_dougherty(0.4, 10.0)
+    assert flux == pytest.approx(2.19, abs=0.01) and flux < 0.75 * float(krieger_dougherty(0.4))
+    assert flux < centre < float(krieger_dougherty(0.4))

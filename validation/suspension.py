@@ -26,6 +26,8 @@ import os
 import numpy as np
 
 from common import ROOT, code_version, completed_runs, plt, savefig, table, write_section
+from sphdem.analytic import confined_krieger_dougherty
+from sphdem.analytic import krieger_dougherty as kd_law
 
 CASE = os.path.join(ROOT, "cases", "suspension_poiseuille_2d.py")
 RUNS_DIR = os.path.join(ROOT, "validation", "runs", "suspension")
@@ -43,7 +45,12 @@ FIT_UP_TO = 0.4        # the targets (and the fit) stop at phi = 0.4
 
 
 def krieger_dougherty(phi, phi_m):
-    return (1.0 - np.asarray(phi, float) / phi_m) ** (-2.0 * phi_m)
+    return kd_law(phi, phi_m, 2.0)
+
+
+def confined(phi, width_over_d=10.0):
+    """(flux, centreline) mu_r of KD in the channel, with its wall-depleted layers."""
+    return confined_krieger_dougherty(phi, width_over_d, PHI_M, 2.0)
 
 
 def run_level(level, workers):
@@ -115,6 +122,7 @@ def level_section(level, data):
         ph = float(placed[phi].mean())
         kd = float(krieger_dougherty(ph, PHI_M))
         runs_phi = [s for s in runs if round(s["params"]["phi"], 6) == phi]
+        kdc, kdc_umax = confined(ph, runs_phi[0]["params"]["W_over_D"])
         err = (mu[phi].mean() - kd) / kd
         row = {
             "phi_placed": ph, "seeds": len(mu[phi]), "n_grains": runs_phi[0]["n_grains"],
@@ -123,6 +131,8 @@ def level_section(level, data):
             "mu_r_sph_pure": float(mu_sph[phi].mean()),
             "mu_r_umax": float(np.mean([s["mu_r_umax"] for s in runs_phi])),
             "kd": kd, "kd_rel_error": float(err),
+            "kd_confined": kdc, "kd_confined_rel_error": float((mu[phi].mean() - kdc) / kdc),
+            "kd_confined_umax": kdc_umax,
             "kd_fit": float(krieger_dougherty(ph, phi_m_fit)) if math.isfinite(phi_m_fit) else None,
             "einstein": 1.0 + 2.0 * ph,
             "unresolved_gap_fraction": float(np.mean([s["unresolved_gap_fraction"] for s in runs_phi])),
@@ -137,6 +147,8 @@ def level_section(level, data):
                      f"{row['mu_r']:.3f} ± {row['mu_r_seed_std']:.3f}",
                      f"{row['mu_r_time_spread']:.3f}", f"{row['mu_r_sph_pure']:.3f}",
                      f"{row['mu_r_umax']:.3f}", f"{kd:.3f}", f"{100 * err:+.1f} %",
+                     f"{kdc:.3f}", f"{100 * row['kd_confined_rel_error']:+.1f} %",
+                     f"{kdc_umax:.3f}",
                      f"{row['einstein']:.3f}", f"{row['unresolved_gap_fraction']:.2f}",
                      f"{row['gap_over_dp_mean']:.2f}", f"{row['strain']:.2f}",
                      f"{100 * row['window_drift_rel']:.1f} %", f"{row['wall_seconds']:.0f}"])
@@ -154,7 +166,8 @@ def level_section(level, data):
           + (f"; with both free, [eta] = {eta_both:.2f}, phi_m = {phi_m_both:.3f}"
              if math.isfinite(eta_both) else "") + ".\n",
           table(["phi", "seeds", "grains", "mu_r (mean ± std over seeds)", "spread in time",
-                 "mu_r / SPH pure", "mu_r from u_max", "KD (0.82)", "vs KD", "Einstein",
+                 "mu_r / SPH pure", "mu_r from u_max", "KD (0.82)", "vs KD",
+                 "KD in the channel", "vs it", "KD in the channel, u_max", "Einstein",
                  "gaps < 2h", "mean gap / dp", "strain", "drift", "wall s / run"], rows)]
     return "\n".join(md), out
 
@@ -193,7 +206,18 @@ def findings(stats):
     text += ("Those limits: the disks cannot reach the walls of a 10 D channel (a "
              "depleted layer that lowers a flux-based mu_r), and the strain reached "
              "(0.5-1.4) leaves the microstructure close to the random packing; at phi >= "
-             "0.4 the mean velocity still drifts between the halves of the window.\n")
+             "0.4 the mean velocity still drifts between the halves of the window.\n\n")
+    conf = ", ".join(f"{100 * r['kd_confined_rel_error']:+.1f} %" for _, r in rows)
+    conf_u = ", ".join(f"{100 * (r['mu_r_umax'] - r['kd_confined_umax']) / r['kd_confined_umax']:+.1f} %"
+                       for _, r in rows)
+    phis = ", ".join(f"{r['phi_placed']:.1f}" for _, r in rows)
+    text += ("The first limit, quantified: against the same law in this channel (the "
+             "local area fraction falling to 0 at the plates, where a disk centre cannot "
+             "come closer than a radius: sphdem.analytic.confined_krieger_dougherty, no "
+             f"free parameter) mu_r is {conf} off at phi = {phis} (from u_max: {conf_u}). "
+             "The wall-depleted layers, where the shear is largest, account for most of "
+             "the shortfall against the bulk law: a 10 D channel cannot show the bulk "
+             "viscosity through its flux.\n")
     return "\n" + text
 
 
@@ -202,6 +226,9 @@ def plots(levels):
     phi = np.linspace(0, 0.55, 100)
     ax[0].plot(phi, krieger_dougherty(phi, PHI_M), "k-", label=f"Krieger-Dougherty, phi_m = {PHI_M}")
     ax[0].plot(phi, 1 + 2 * phi, "k:", label="Einstein 1 + 2 phi")
+    phi_c = phi[phi <= 0.5]
+    ax[0].plot(phi_c, [confined(q)[0] for q in phi_c], "k-.",
+               label="Krieger-Dougherty in the 10 D channel (wall-depleted)")
     marks = {"d6": "v", "d8": "o", "d16": "s"}
     sc = None
     for level, (data, stats) in levels.items():
