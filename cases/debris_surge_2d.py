@@ -54,6 +54,8 @@ PARAMS = {
     "t_avg": (20.0, "start of the stationary window (s)"),
     "head": (2.5, "length of the front's head zone, in h0"),
     "material": ("limestone", "boulder material"),
+    "friction": (-1.0, "boulder sliding friction (bed and boulders); < 0: the material's "
+                       "(limestone: 0.35)"),
     "g": (9.81, "gravity (m/s^2)"),
     "frames": (40, "number of output frames"),
 }
@@ -92,7 +94,8 @@ def build(p):
               fluid=Fluid(rho0=p["rho"], nu=p["nu"]))
     s.set_periodic("x", 0.0, L)
     s.add_fluid(Box((0, 0, 0), (slug, 0, h0)))
-    rock = material(p["material"])
+    rock = (material(p["material"], friction=p["friction"]) if p["friction"] >= 0
+            else material(p["material"]))
     s.add_wall(Plane((0, 0, 0), (0, 0, 1), (0, 0, 0), (L, 0, 0)), name="bed", material=rock)
     boulders = packing(p)
     if boulders is not None:

@@ -247,8 +247,10 @@ def test_floating_disk_draught():
     1 s, the R/4 history to 0.002 R. The disk is still creeping down: 0.961 / 0.971 /
     0.978 R averaged over t = 1-2 / 3-4 / 11-12 s (nu = 1e-2; with nu = 1e-3, 0.975 and
     0.982 over 2-3 and 7-8 s; tripling the density diffusion speeds it up by ~10 % only),
-    far slower than a Stokes estimate of its heave relaxation (~0.1 s); the cause of the
-    creep is not known."""
+    far slower than a Stokes estimate of its heave relaxation (~0.1 s). Not the
+    equilibrium is off (released at its draught the disk stays within 2 %, next test) but
+    the fluid's response to the drop relaxes slowly; what sets that slowness is not known
+    (a fixed half-immersed disk also feels 1.059 -> 1.028 x rho g A_sub over 0-4 s)."""
     W, R, dp = 0.4, 0.04, 0.01
     s = _tank_with_grain(dp, 500.0, 0.31)
     s.t_end, s.output_interval = 1.0, 0.5
@@ -260,6 +262,30 @@ def test_floating_disk_draught():
     draught = surface - (b["centre"][1, 2] - R)
     assert abs(draught / R - 1.0) < 0.07, draught / R
     assert abs(b["vel"][1, 2]) < 0.01      # at rest, not passing through
+
+
+@pytest.mark.slow
+def test_disk_released_at_its_draught_stays_there():
+    """The same disk released with its centre at the free surface (its Archimedes
+    draught) stays there: mean draught 0.9825 R over t = 1-2 s (0.985 over 2-3 s) at
+    dp = R/4, within the issue's 2 %. Dropped from 1 cm above it (the test above), it is
+    still 4.6 % short at 1 s: the fluid's response to the disk's displacement relaxes
+    over seconds, not the equilibrium that is off."""
+    W, R, dp = 0.4, 0.04, 0.01
+    s = _tank_with_grain(dp, 500.0, 0.30)
+    s.add_surface_tracker("left", 0.04, 0.06)
+    s.add_surface_tracker("right", 0.36, 0.06)
+    s.t_end, s.output_interval, s.probe_interval = 2.0, 1.0, 0.01
+    sim = Simulation(s, progress=False)
+    sim.run()
+    probes, g = sim.probes.arrays(), sim.grains.by_name()["g"]
+    t = probes["left"]["t"]
+    level = 0.5 * (probes["left"]["value"] + probes["right"]["value"]) + 0.5 * dp
+    centre = np.interp(t, g["time"], g["centre"][:, 2])
+    draught = (level - (centre - R)) / R
+    late = t >= 1.0
+    assert abs(draught[late].mean() - 1.0) < 0.02, draught[late].mean()
+    assert np.abs(draught - 1.0).max() < 0.04
 
 
 @pytest.mark.slow

@@ -23,6 +23,9 @@ from common import ROOT, code_version, completed_runs, plt, savefig, table, writ
 CASE = os.path.join(ROOT, "cases", "debris_surge_2d.py")
 RUNS_DIR = os.path.join(ROOT, "validation", "runs", "debris")
 FIELD = {"near": 1.0, "front_1.8m": 0.7}    # Lapillonne et al. (2023), Real torrent
+# what holds the boulders back: phi = 0.2 with their Coulomb friction below tan(10 deg)
+SENSITIVITY_DIR = os.path.join(ROOT, "validation", "runs", "debris_sensitivity")
+SENSITIVITY = {"phi": 0.2, "friction": (0.1,)}
 
 
 def load():
@@ -121,16 +124,46 @@ def findings(runs):
         f"field.\n")
 
 
+def sensitivity(runs):
+    """The friction sensitivity runs against the baseline run of the same phi."""
+    sens = completed_runs(SENSITIVITY_DIR)
+    base = [s for s in runs if s["params"]["phi"] == SENSITIVITY["phi"]]
+    if not sens or not base:
+        return ""
+    rows = []
+    for s in [base[0]] + sorted(sens, key=lambda s: s["params"]["friction"]):
+        mu = s["params"].get("friction", -1.0)
+        on, v = boulders_on_bed(s)
+        rows.append([f"{mu:.2f}" if mu >= 0 else "0.35 (limestone)",
+                     f"{s['front_velocity']:.2f} ± {s['front_velocity_spread']:.2f}",
+                     f"{s['flow_height']:.2f}", f"{s['froude']:.2f} ± {s['froude_spread']:.2f}",
+                     f"{s['mean_velocity']:.2f}", f"{on:.0%}", f"{v:.2f}"])
+    return ("\n### Sensitivity: the boulders' friction (phi = "
+            f"{SENSITIVITY['phi']})\n\n`python validation/debris.py --phi '' --sensitivity` "
+            "(runs in validation/runs/debris_sensitivity/): the same slug with the boulders' "
+            "Coulomb friction (bed and boulder-boulder) below tan(theta) = "
+            f"{math.tan(math.radians(base[0]['params']['slope_deg'])):.2f}.\n\n"
+            + table(["friction", "U_f (m/s)", "h_max (m)", "Fr", "mean velocity (m/s)",
+                     "boulder samples on the bed", "mean boulder speed (m/s)"], rows) + "\n")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--phi", default="0,0.2,0.4,0.5")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--report-only", action="store_true")
     ap.add_argument("--set", action="append", default=[], help="extra case overrides")
+    ap.add_argument("--sensitivity", action="store_true",
+                    help="also run the friction sensitivity (SENSITIVITY)")
     args = ap.parse_args()
     if not args.report_only:
         from sphdem.sweep import sweep
-        sweep(CASE, [f"phi={args.phi}"] + args.set, RUNS_DIR, workers=args.workers)
+        if args.phi:
+            sweep(CASE, [f"phi={args.phi}"] + args.set, RUNS_DIR, workers=args.workers)
+        if args.sensitivity:
+            sweep(CASE, [f"phi={SENSITIVITY['phi']}",
+                         "friction=" + ",".join(map(str, SENSITIVITY["friction"]))],
+                  SENSITIVITY_DIR, workers=args.workers)
     runs = load()
     rows = []
     for s in runs:
@@ -167,6 +200,7 @@ def main():
                "front enrichment", "mean velocity (m/s)", "Fr uniform", "Re uniform",
                "particles", "wall min"], rows),
         findings(runs),
+        sensitivity(runs),
         f"\n![Froude]({figs[0]})\n", f"![depth]({figs[1]})\n",
     ]
     write_section("debris", "\n".join(md),
