@@ -29,7 +29,7 @@ import numpy as np
 from . import integrate as ig
 from .bodies.coupling import reduce_chunks, solid_arms
 from .bodies.motion import RigidBodies
-from .bodies.rigid import lab_columns as rigid_lab_columns
+from .bodies.rigid import lab_columns
 from .fluid.eos import pressure_pass
 from .fluid.interaction import Variant, make_pair_params, pair_pass
 from .kinds import FLUID, WALL_DBC, WALL_MDBC
@@ -257,7 +257,8 @@ class Stepper:
                                    self._chunks(n - nf), self.near)
             self.n_active, self.n_active_mdbc = compact_active(
                 self.near, nf, a["kind"], WALL_MDBC, self.active, self.active_mdbc)
-            # solids out of reach get no force and no density rate this step
+            # solids out of reach get no density rate this step (nor force: none of their
+            # pairs is in reach)
             self.drho[nf:] = 0.0
         self.rates_fresh = False
         self.timings["neighbours"] += time.perf_counter() - t0
@@ -593,4 +594,4 @@ class Stepper:
         """Force of the fluid on each body (walls first), (n_bodies, dim), from the last
         stage's pair pass."""
         reduce_chunks(self.body_buf, self.body_force, self.body_torque)
-        return self.body_force[:, rigid_lab_columns(self.p.dim)].copy()
+        return self.body_force[:, lab_columns(self.p.dim)].copy()
