@@ -56,6 +56,8 @@ PARAMS = {
     "material": ("limestone", "boulder material"),
     "friction": (-1.0, "boulder sliding friction (bed and boulders); < 0: the material's "
                        "(limestone: 0.35)"),
+    "boulder_density": (-1.0, "boulder density (kg/m^3); < 0: the material's (limestone: "
+                              "2700)"),
     "g": (9.81, "gravity (m/s^2)"),
     "frames": (40, "number of output frames"),
 }
@@ -94,8 +96,9 @@ def build(p):
               fluid=Fluid(rho0=p["rho"], nu=p["nu"]))
     s.set_periodic("x", 0.0, L)
     s.add_fluid(Box((0, 0, 0), (slug, 0, h0)))
-    rock = (material(p["material"], friction=p["friction"]) if p["friction"] >= 0
-            else material(p["material"]))
+    overrides = {k: p[key] for k, key in (("friction", "friction"),
+                                          ("density", "boulder_density")) if p[key] >= 0}
+    rock = material(p["material"], **overrides)
     s.add_wall(Plane((0, 0, 0), (0, 0, 1), (0, 0, 0), (L, 0, 0)), name="bed", material=rock)
     boulders = packing(p)
     if boulders is not None:

@@ -24,8 +24,12 @@ CASE = os.path.join(ROOT, "cases", "debris_surge_2d.py")
 RUNS_DIR = os.path.join(ROOT, "validation", "runs", "debris")
 FIELD = {"near": 1.0, "front_1.8m": 0.7}    # Lapillonne et al. (2023), Real torrent
 # what holds the boulders back: phi = 0.2 with their Coulomb friction below tan(10 deg)
+# (phi = 0.2): their Coulomb friction below tan(10 deg), none, and boulders as dense as
+# the matrix (neutrally buoyant, limestone's friction)
 SENSITIVITY_DIR = os.path.join(ROOT, "validation", "runs", "debris_sensitivity")
-SENSITIVITY = {"phi": 0.2, "friction": (0.1,)}
+SENSITIVITY_PHI = 0.2
+SENSITIVITY = {"friction_0.1": ("friction=0.1",), "friction_0": ("friction=0",),
+               "neutral": ("boulder_density=2000",)}
 
 
 def load():
@@ -126,24 +130,29 @@ def findings(runs):
 
 def sensitivity(runs):
     """The friction sensitivity runs against the baseline run of the same phi."""
-    sens = completed_runs(SENSITIVITY_DIR)
-    base = [s for s in runs if s["params"]["phi"] == SENSITIVITY["phi"]]
+    sens = [s for name in SENSITIVITY
+            for s in completed_runs(os.path.join(SENSITIVITY_DIR, name))]
+    base = [s for s in runs if s["params"]["phi"] == SENSITIVITY_PHI]
     if not sens or not base:
         return ""
     rows = []
-    for s in [base[0]] + sorted(sens, key=lambda s: s["params"]["friction"]):
+    for s in [base[0]] + sens:
         mu = s["params"].get("friction", -1.0)
+        rho_b = s["params"].get("boulder_density", -1.0)
         on, v = boulders_on_bed(s)
         rows.append([f"{mu:.2f}" if mu >= 0 else "0.35 (limestone)",
+                     f"{rho_b:.0f}" if rho_b >= 0 else "2700 (limestone)",
                      f"{s['front_velocity']:.2f} ± {s['front_velocity_spread']:.2f}",
                      f"{s['flow_height']:.2f}", f"{s['froude']:.2f} ± {s['froude_spread']:.2f}",
                      f"{s['mean_velocity']:.2f}", f"{on:.0%}", f"{v:.2f}"])
-    return ("\n### Sensitivity: the boulders' friction (phi = "
-            f"{SENSITIVITY['phi']})\n\n`python validation/debris.py --phi '' --sensitivity` "
+    return ("\n### Sensitivity: what holds the boulders back (phi = "
+            f"{SENSITIVITY_PHI})\n\n`python validation/debris.py --phi '' --sensitivity` "
             "(runs in validation/runs/debris_sensitivity/): the same slug with the boulders' "
             "Coulomb friction (bed and boulder-boulder) below tan(theta) = "
-            f"{math.tan(math.radians(base[0]['params']['slope_deg'])):.2f}.\n\n"
-            + table(["friction", "U_f (m/s)", "h_max (m)", "Fr", "mean velocity (m/s)",
+            f"{math.tan(math.radians(base[0]['params']['slope_deg'])):.2f} or zero, and with "
+            f"boulders as dense as the matrix ({base[0]['params']['rho']:.0f} kg/m^3).\n\n"
+            + table(["friction", "boulder density", "U_f (m/s)", "h_max (m)", "Fr",
+                     "mean velocity (m/s)",
                      "boulder samples on the bed", "mean boulder speed (m/s)"], rows) + "\n")
 
 
@@ -161,9 +170,9 @@ def main():
         if args.phi:
             sweep(CASE, [f"phi={args.phi}"] + args.set, RUNS_DIR, workers=args.workers)
         if args.sensitivity:
-            sweep(CASE, [f"phi={SENSITIVITY['phi']}",
-                         "friction=" + ",".join(map(str, SENSITIVITY["friction"]))],
-                  SENSITIVITY_DIR, workers=args.workers)
+            for name, sets in SENSITIVITY.items():
+                sweep(CASE, [f"phi={SENSITIVITY_PHI}", *sets],
+                      os.path.join(SENSITIVITY_DIR, name), workers=args.workers)
     runs = load()
     rows = []
     for s in runs:
