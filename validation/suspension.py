@@ -208,16 +208,34 @@ def findings(stats):
              "(0.5-1.4) leaves the microstructure close to the random packing; at phi >= "
              "0.4 the mean velocity still drifts between the halves of the window.\n\n")
     conf = ", ".join(f"{100 * r['kd_confined_rel_error']:+.1f} %" for _, r in rows)
-    conf_u = ", ".join(f"{100 * (r['mu_r_umax'] - r['kd_confined_umax']) / r['kd_confined_umax']:+.1f} %"
-                       for _, r in rows)
     phis = ", ".join(f"{r['phi_placed']:.1f}" for _, r in rows)
-    text += ("The first limit, quantified: against the same law in this channel (the "
-             "local area fraction falling to 0 at the plates, where a disk centre cannot "
-             "come closer than a radius: sphdem.analytic.confined_krieger_dougherty, no "
-             f"free parameter) mu_r is {conf} off at phi = {phis} (from u_max: {conf_u}). "
-             "The wall-depleted layers, where the shear is largest, account for most of "
-             "the shortfall against the bulk law: a 10 D channel cannot show the bulk "
-             "viscosity through its flux.\n")
+    text += ("A reference for the first limit: the same law applied to the local area "
+             "fraction in this channel, which falls to 0 at the plates where a disk centre "
+             "cannot come closer than a radius (sphdem.analytic.confined_krieger_dougherty, "
+             "no free parameter), lies 4-40 % under the bulk law at phi = 0.1-0.5; these "
+             f"short runs are {conf} off it at phi = {phis}.")
+    long_runs = stats.get("d8_long", ({}, {}))[0].get("runs", [])
+    if long_runs:
+        short = {(round(s["params"]["phi"], 6), s["params"]["seed"]): s
+                 for s in stats["d8"][0]["runs"]}
+        parts = []
+        for s in sorted(long_runs, key=lambda s: s["params"]["phi"]):
+            k = (round(s["params"]["phi"], 6), s["params"]["seed"])
+            base = short.get(k)
+            kdc = confined(s["phi_placed"], s["params"]["W_over_D"])[0]
+            parts.append(
+                f"phi = {s['phi_placed']:.2f} (seed {k[1]}): mu_r = {s['mu_r']:.3f} at strain "
+                f"{s['strain']:.1f}, drift {100 * s['window_drift_rel']:.1f} %"
+                + (f" (the same packing at strain {base['strain']:.1f}: {base['mu_r']:.3f})"
+                   if base else "")
+                + f", {100 * s['kd_rel_error']:+.1f} % from bulk KD and "
+                  f"{100 * (s['mu_r'] - kdc) / kdc:+.1f} % from the channel's KD, "
+                  f"{s['unresolved_gap_fraction']:.0%} of the near gaps under 2h")
+        text += (" But the second limit dominates: run four times longer (d8_long), "
+                 + "; ".join(parts) + ". The viscosity was still rising in the short runs, "
+                 "as the microstructure formed (more near gaps closing under 2h); "
+                 "steady-state figures need strains of a few units, i.e. t_visc >= 4.")
+    text += "\n"
     return "\n" + text
 
 
