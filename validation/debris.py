@@ -13,6 +13,7 @@ surges (Lapillonne et al. 2023: near 1; a 1.8 m front at about 3 m/s, Fr ~ 0.7).
     python validation/debris.py [--phi 0,0.2,0.4,0.5] [--workers 2] [--report-only]
 """
 import argparse
+import json
 import math
 import os
 
@@ -145,6 +146,15 @@ def sensitivity(runs):
                      f"{s['front_velocity']:.2f} ± {s['front_velocity_spread']:.2f}",
                      f"{s['flow_height']:.2f}", f"{s['froude']:.2f} ± {s['froude_spread']:.2f}",
                      f"{s['mean_velocity']:.2f}", f"{on:.0%}", f"{v:.2f}"])
+    failed = []
+    for name in SENSITIVITY:
+        path = os.path.join(SENSITIVITY_DIR, name, "run", "summary.json")
+        if os.path.exists(path):
+            summ = json.load(open(path))
+            if summ.get("status") != "completed":
+                diag = summ.get("diagnosis") or {}
+                failed.append(f"{name}: {summ.get('status')}, "
+                              f"{diag.get('message', '(no diagnosis)')}")
     return ("\n### Sensitivity: what holds the boulders back (phi = "
             f"{SENSITIVITY_PHI})\n\n`python validation/debris.py --phi '' --sensitivity` "
             "(runs in validation/runs/debris_sensitivity/): the same slug with the boulders' "
@@ -153,7 +163,8 @@ def sensitivity(runs):
             f"boulders as dense as the matrix ({base[0]['params']['rho']:.0f} kg/m^3).\n\n"
             + table(["friction", "boulder density", "U_f (m/s)", "h_max (m)", "Fr",
                      "mean velocity (m/s)",
-                     "boulder samples on the bed", "mean boulder speed (m/s)"], rows) + "\n")
+                     "boulder samples on the bed", "mean boulder speed (m/s)"], rows) + "\n"
+            + ("".join(f"\nNot completed: {f}\n" for f in failed) if failed else ""))
 
 
 def main():
