@@ -181,7 +181,8 @@ def findings(stats):
     within = [f"{r['phi_placed']:.1f}" for _, r in rows
               if abs(r["kd_rel_error"]) <= 0.10 and r["phi_placed"] <= FIT_UP_TO + 0.01]
     worst = [r for _, r in rows if abs(r["kd_rel_error"]) > 0.10]
-    text = ("Findings (D = 8 dp). mu_r is within 10 % of Krieger-Dougherty (phi_m = 0.82) at "
+    text = ("Findings (D = 8 dp, t_visc = 1: strain 0.6-1.4). mu_r is within 10 % of "
+            "Krieger-Dougherty (phi_m = 0.82) at "
             f"phi = {', '.join(within) or 'none'}; ")
     if worst:
         text += ("it falls short at " + ", ".join(
@@ -232,9 +233,9 @@ def findings(stats):
                   f"{100 * (s['mu_r'] - kdc) / kdc:+.1f} % from the channel's KD, "
                   f"{s['unresolved_gap_fraction']:.0%} of the near gaps under 2h")
         text += (" But the second limit dominates: run four times longer (d8_long), "
-                 + "; ".join(parts) + ". The viscosity was still rising in the short runs, "
-                 "as the microstructure formed (more near gaps closing under 2h); "
-                 "steady-state figures need strains of a few units, i.e. t_visc >= 4.")
+                 + "; ".join(parts) + ". The viscosity was still rising in the short runs "
+                 "while the sheared microstructure formed; steady-state figures need "
+                 "strains of a few units, i.e. t_visc >= 4.")
     text += "\n"
     return "\n" + text
 
