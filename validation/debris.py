@@ -125,7 +125,8 @@ def findings(runs):
         f"drag moves them; and in 2D a boulder is a cylinder across the whole channel, so "
         f"the matrix can pass only over it, not around it: 2D overstates the blocking. The "
         f"matrix viscosity, the boulder density and the bed friction are the case's "
-        f"parameters (`--set nu=`, `rho=`, `material=`) and were not calibrated to the "
+        f"parameters (`--set nu=`, `rho=`, `material=`, `friction=`, `boulder_density=`) "
+        f"and were not calibrated to the "
         f"field.\n")
 
 
