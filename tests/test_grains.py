@@ -131,7 +131,6 @@ def test_body_force_and_torque_match_brute_force(dim):
     s.set_periodic("x", 0.0, L)
     if dim == 3:
         s.set_periodic("y", 0.0, 0.12)
-    rng = np.random.default_rng(dim)
     s.add_fluid(Box((0, 0, 0), (L, 0.12 if dim == 3 else 0, 0.12)),
                 velocity=lambda x: 0.05 * np.stack([np.sin(20 * x[:, 2]), 0 * x[:, 0],
                                                     np.cos(15 * x[:, 0])], axis=1))
