@@ -170,8 +170,6 @@ class Stepper:
         self.n_bodies = self.bodies.n
         # the pair pass's per-thread (force, torque) rows of every body (interaction.py)
         self.body_buf = np.zeros((0, self.n_bodies, 6))
-        self.body_force = np.zeros((self.n_bodies, 3))
-        self.body_torque = np.zeros((self.n_bodies, 3))
         self.has_grains, self.bodies_move = self.bodies.has_grains, self.bodies.move
         # grains' solids: lever arms r - X for the torque (coupling.solid_arms)
         self.arm = np.zeros((n if self.has_grains else 1, 3))
@@ -310,11 +308,13 @@ class Stepper:
                    a["kind"], nf, self.active, bounds, self.fluid_start, self.solid_start,
                    g.stencil, self._pair_params, self.acc, self.drho, self.gradc, self.divr,
                    a["wall_id"], self.arm, self.body_buf, self.work, self.chunk_max)
+        # the fluid's force and torque on every body, into the body table
+        reduce_chunks(self.body_buf, b["force"], b["torque"])
         self.force_evaluations += 1
         self.rates_fresh = True
         self.timings["interaction"] += time.perf_counter() - t0
         if self.has_grains:
-            self.bodies.sum_forces(self.active, self.n_active, self.body_buf)
+            self.bodies.add_spin_drag(self.active, self.n_active)
 
     def time_step(self):
         """dt = C_CFL min(dt1, dt2, dt3) (supplement S.3-S.4); records the limiter."""
@@ -593,5 +593,4 @@ class Stepper:
     def wall_forces(self):
         """Force of the fluid on each body (walls first), (n_bodies, dim), from the last
         stage's pair pass."""
-        reduce_chunks(self.body_buf, self.body_force, self.body_torque)
-        return self.body_force[:, lab_columns(self.p.dim)].copy()
+        return self.state.bodies["force"][:, lab_columns(self.p.dim)].copy()

@@ -26,8 +26,7 @@ import os
 import numpy as np
 
 from common import ROOT, code_version, completed_runs, plt, savefig, table, write_section
-from sphdem.analytic import confined_krieger_dougherty
-from sphdem.analytic import krieger_dougherty as kd_law
+from sphdem.analytic import confined_krieger_dougherty, krieger_dougherty
 
 CASE = os.path.join(ROOT, "cases", "suspension_poiseuille_2d.py")
 RUNS_DIR = os.path.join(ROOT, "validation", "runs", "suspension")
@@ -43,10 +42,6 @@ LEVELS = {
 }
 PHI_M = 0.82
 FIT_UP_TO = 0.4        # the targets (and the fit) stop at phi = 0.4
-
-
-def krieger_dougherty(phi, phi_m):
-    return kd_law(phi, phi_m, 2.0)
 
 
 def confined(phi, width_over_d=10.0):

@@ -20,7 +20,7 @@ import numpy as np
 
 from . import contact as dem
 from . import rigid
-from .coupling import count_wetted, reduce_chunks
+from .coupling import count_wetted
 
 
 class RigidBodies:
@@ -100,14 +100,12 @@ class RigidBodies:
         if self.move:
             table[self.moving] = self.state.bodies["vel"][self.moving][:, self.cols]
 
-    def sum_forces(self, active, n_active, body_buf):
-        """The fluid's force and torque on every body into the table, from the pair pass's
-        per-thread sums `body_buf` (bodies/coupling.py), plus the rigid-rotation torque
-        the laminar term misses (module docstring); `active[:n_active]`: the solids in the
-        fluid's reach."""
+    def add_spin_drag(self, active, n_active):
+        """Adds to the fluid torque in the table (the pair pass's, bodies/coupling.py) the
+        rigid-rotation torque the laminar term misses (module docstring);
+        `active[:n_active]`: the solids in the fluid's reach."""
         t0 = time.perf_counter()
         a, b = self.state.arrays, self.state.bodies
-        reduce_chunks(body_buf, b["force"], b["torque"])
         if self.spin_drag is not None:
             count_wetted(active, n_active, a["wall_id"], a["normal_body"], self.surface2,
                          self.wet)
