@@ -235,6 +235,7 @@ def build(scene):
         shift_a=scene.shift_a if scene.shift_a is not None else SHIFT_A.get(scene.shifting, 0.0),
         cfl=scene.cfl,
         integrator=scene.integrator, verlet_euler_every=scene.verlet_euler_every,
+        mdbc_refit=scene.mdbc_refit,
         renormalised_laplacian=scene.viscosity == "laminar_renormalised",
         visc_lambda=scene.visc_lambda, dt_viscous=scene.dt_viscous, dt_fixed=scene.dt_fixed,
         density_band=scene.density_band, wall_velocity=wall_vel,

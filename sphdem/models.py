@@ -51,6 +51,15 @@ REGISTRY = {
                         "one force evaluation per step",
                         "Verlet 1967 Phys. Rev. 159:98; Monaghan 1992 ARAA 30:543"),
     },
+    "mdbc_refit": {
+        "step": Model("step", "the mDBC ghost-node fit (wall density, ghost velocity) once "
+                      "per step, at its first force evaluation; the symplectic corrector "
+                      "reuses it with the walls' and grains' surface velocity of its own "
+                      "stage (DualSPHysics's default, MdbcCorrector = 0): half the mDBC cost",
+                      "English et al. 2022; Dominguez et al. 2022 CPM 9:867"),
+        "stage": Model("stage", "the mDBC fit at every force evaluation (both symplectic "
+                       "stages)", "English et al. 2022"),
+    },
     "wall": {
         "dbc": Model("dbc", "dynamic boundary: wall density from continuity",
                      "Crespo et al. 2007 CMC 5:173"),
@@ -106,7 +115,7 @@ REGISTRY = {
 }
 
 DEFAULTS = {"viscosity": "laminar", "diffusion": "fourtakas", "shifting": "none",
-            "integrator": "symplectic",
+            "integrator": "symplectic", "mdbc_refit": "step",
             "wall": "mdbc", "slip": "noslip", "motion": "free", "contacts": "hertz_mindlin",
             "rolling_resistance": "none", "grain_layout": "layered"}
 

@@ -354,7 +354,7 @@ class Simulation:
             "first_step_seconds": first_step,
             "particle_steps_per_second": st.n * (nsteps - 1) / timed if nsteps > 1 and timed > 0 else None,
             "timings": dict(self.stepper.timings), "dt_limiters": dict(self.limiters),
-            "integrator": self.params.integrator,
+            "integrator": self.params.integrator, "mdbc_refit": self.params.mdbc_refit,
             "force_evaluations": self.stepper.force_evaluations,
             "build": self.info, "frames": self.frame,
             "mach": {k: v for k, v in self.stepper.mach.items() if k != "consecutive"},

@@ -120,6 +120,11 @@ class Scene:
     layers x dp >= 2h behind the wall surface), else build() raises SceneError. Along
     a periodic axis the domain is the periodic range, whatever `domain` says.
 
+    `mdbc_refit`: 'step' (default) fits the mDBC ghost nodes once per step and
+    extrapolates the fit over the symplectic corrector's half step; 'stage' fits at both
+    force evaluations (the same results to ~1e-5, tests/test_mdbc_refit.py, at twice the
+    mDBC cost: with many grains the fit is ~20 % of the step; walls/mdbc.py).
+
     `hydrostatic_gravity`: the gravity whose hydrostatic pressure P^H_ab = rho0 g . r_ab
     the Fourtakas density diffusion removes (METHOD.md section 5). None (the default):
     gravity without its periodic components, right for a tank and for a periodic film. A
@@ -150,6 +155,7 @@ class Scene:
         self.shifting = models.DEFAULTS["shifting"]
         self.integrator = models.DEFAULTS["integrator"]
         self.verlet_euler_every = 40    # Verlet: an Euler step every this many steps
+        self.mdbc_refit = models.DEFAULTS["mdbc_refit"]   # mDBC fit per step or per stage
         self.artificial_alpha = 0.01    # used by the 'artificial' viscosity models
         self.delta_phi = 0.1            # density diffusion coefficient (Fourtakas et al. 2019)
         # gravity whose hydrostatic pressure the Fourtakas term removes; None: gravity without
@@ -424,6 +430,7 @@ class Scene:
         models.check("diffusion", self.diffusion, "diffusion")
         models.check("shifting", self.shifting, "shifting")
         models.check("integrator", self.integrator, "integrator")
+        models.check("mdbc_refit", self.mdbc_refit, "mdbc_refit")
         if not (isinstance(self.verlet_euler_every, int) and self.verlet_euler_every >= 1):
             raise SceneError(f"verlet_euler_every={self.verlet_euler_every}: an integer >= 1 "
                              f"(40 in DualSPHysics)")

@@ -9,6 +9,9 @@ Persistent per-particle arrays (all reordered together):
   normal (N, dim: vector from a wall particle to its ghost node), noslip (N, uint8);
   with rigid bodies (grains) also offset and normal_body (N, dim: a solid particle's
   position and normal in its body's frame, relative to the centre of mass).
+With mDBC walls the state also holds mdbc_fit (N_solid, dim + 2), row b - n_fluid: a
+solid particle's last ghost fit rho_b, v_g and its time, -1 before the first
+(walls/mdbc.py); the stepper reorders it with the solids.
 `wall_id` is the particle's body: a row of the body table `bodies` (bodies/rigid.py),
 walls first, then grains. The body table is part of the state (checkpointed).
 """

@@ -10,7 +10,10 @@ Schemes (by name, `StepParams.integrator`):
     sort -> rates(n) -> dt -> update -> shifting -> check
 where rates = [prescribed wall velocity -> mDBC -> EOS -> pair pass -> body forces]; with
 rigid bodies (grains), predictor and corrector also advance the bodies (bodies/rigid.py)
-with that stage's force and torque and place their particles. The neighbour cells
+with that stage's force and torque and place their particles. With `mdbc_refit` =
+'step' (the default, as DualSPHysics's MdbcCorrector = 0) the corrector's rates keep the
+predictor's mDBC fit and refresh only the surface velocity of the no-slip term. The
+neighbour cells
 are built once per step at r^n and reused at r^{n+1/2}; the cell size carries a margin
 (`CELL_MARGIN`) that covers the half-step displacement, which is checked. Rates computed
 by `Simulation.run` before the first step (for frame 0) are reused, not recomputed.
@@ -33,10 +36,10 @@ from .bodies.rigid import lab_columns
 from .fluid.eos import pressure_pass
 from .fluid.interaction import Variant, make_pair_params, pair_pass
 from .kinds import FLUID, WALL_DBC, WALL_MDBC
-from .neighbours import (bin_particles, compact_active, counting_sort, make_grid,
+from .neighbours import (bin_particles, compact_active, counting_sort, gather_2d, make_grid,
                          mark_solids_near_fluid, reorder, uniform_bounds, weighted_bounds)
 from .state import PERSISTENT
-from .walls.mdbc import mdbc_pass
+from .walls.mdbc import mdbc_pass, mdbc_refresh_pass
 
 CELL_MARGIN = 0.05   # cell size = 2h (1 + margin)
 MACH_WARN = 0.25     # fluid faster than this x c0 is reported (weak compressibility strained)
@@ -94,6 +97,7 @@ class StepParams:
     integrator: str = "symplectic"
     renormalised_laplacian: bool = False   # viscosity 'laminar_renormalised'
     verlet_euler_every: int = 40   # DualSPHysics's VerletSteps default
+    mdbc_refit: str = "step"       # models.REGISTRY["mdbc_refit"]: fit per step or per stage
     # bodies after the walls (grains): names, and per body the constant external force
     # (nb, 3) (gravity, and the body force's pressure-gradient share rho0 V f)
     body_names: tuple = ()
@@ -139,6 +143,9 @@ class Stepper:
             state.arrays = {k: np.ascontiguousarray(v[order]) for k, v in a.items()}
             a = state.arrays
         n, dim = state.n, state.dim
+        self._fit_spare = None
+        if np.any(kind == WALL_MDBC):
+            self._ensure_fit_record()
         self._spare = {k: np.empty_like(a[k]) for k in self.persistent}
         ncells = self.grid.ncells
         self.cell_of = np.zeros(n, dtype=np.int64)
@@ -185,6 +192,13 @@ class Stepper:
         self.rates_fresh = False
         self._pair = pair_pass(p.variant)
         self._mdbc = mdbc_pass(dim) if self.has_mdbc else None
+        self._mdbc_refresh = mdbc_refresh_pass(dim) if self.has_mdbc else None
+        # d(rho_b, v_g)/dt of each mDBC particle from its last two fits, and the fits' time
+        self.mdbc_rate = np.zeros((n - nf if self.has_mdbc else 0, dim + 1))
+        self._fit_time = None
+        self._refit_corrector = True
+        if p.mdbc_refit not in ("step", "stage"):
+            raise ValueError(f"mdbc_refit={p.mdbc_refit!r}: 'step' or 'stage'")
         self._pair_params = make_pair_params(
             p.h, p.rho0, p.c0, p.tait_b, p.gamma, p.nu, p.eta2_visc, p.art_alpha, p.delta_phi,
             p.gravity, p.body_force, p.gravity if p.ddt_gravity is None else p.ddt_gravity)
@@ -201,8 +215,20 @@ class Stepper:
         if self.has_grains:
             self.bodies.place()
 
+    def _ensure_fit_record(self):
+        """The mDBC fit record of the solids (walls/mdbc.py), fresh where a state (or an
+        older checkpoint) has none."""
+        a, nf = self.state.arrays, self.n_fluid
+        if "mdbc_fit" not in a:
+            fit = np.zeros((self.state.n - nf, self.state.dim + 2))
+            fit[:, -1] = -1.0                  # no fit yet (walls/mdbc.py _record_fit)
+            a["mdbc_fit"] = fit
+        self._fit_spare = np.empty_like(a["mdbc_fit"])
+
     def state_replaced(self):
         """Call after the state's arrays were replaced (restart): re-sort everything."""
+        if self.has_mdbc:
+            self._ensure_fit_record()
         self._solids_sorted = False
         self.rates_fresh = False
         contacts = self.bodies.contacts
@@ -246,9 +272,15 @@ class Stepper:
             # static solids keep their (already sorted) order: identity, set once
             self.order[nf:] = np.arange(nf, n)
             self._solid_order_identity = True
+        fit = a.get("mdbc_fit")
         self.state.arrays, self._spare = reorder({k: a[k] for k in self.persistent},
                                                  self.order, self._spare)
         a = self.state.arrays
+        if fit is not None:
+            if resort_solids:      # the solids' own rows follow their permutation
+                gather_2d(fit, self.order[nf:] - nf, self._fit_spare)
+                fit, self._fit_spare = self._fit_spare, fit
+            a["mdbc_fit"] = fit
         if n > nf:
             reach = 2.0 * self.p.h * (1.0 + CELL_MARGIN)
             mark_solids_near_fluid(a["pos"], nf, g.stencil, self.fluid_start, reach,
@@ -279,8 +311,10 @@ class Stepper:
                               self.state.bodies["rigid"], motion, self._surface_table,
                               self.walls_move, a["vel"], a["vel_visc"])
 
-    def rates(self, t):
-        """Everything the right-hand side needs at time t, then the pair pass."""
+    def rates(self, t, refit=True):
+        """Everything the right-hand side needs at time t, then the pair pass. refit=False
+        (the symplectic corrector with mdbc_refit = 'step') keeps the mDBC fit of the
+        step's first evaluation and refreshes only the surface velocity in vel_visc."""
         t0 = time.perf_counter()
         a = self.state.arrays
         p = self.p
@@ -290,11 +324,23 @@ class Stepper:
         if self.walls_move or self.surfaces_slide:
             self._set_solid_velocity(t)
         self.bodies.set_surface_velocities(self._surface_table)
-        if self.n_active_mdbc:
-            self._mdbc(a["pos"], a["vel"], a["vel_visc"], a["rho"], a["mass"], a["normal"],
-                       a["noslip"], a["wall_id"], self._surface_table, b["centre"], b["omega"],
-                       self.active_mdbc, self._chunks(self.n_active_mdbc), self.fluid_start,
-                       g.stencil, g.lo, g.hi, g.periodic, p.h, p.rho0)
+        if self.n_active_mdbc and (refit or self._fit_time is None):
+            # particles with no earlier fit have no rate: the corrector then refits too
+            # (decided from the persistent record, so a restart takes the same path)
+            self._refit_corrector = bool(
+                (a["mdbc_fit"][self.active_mdbc[:self.n_active_mdbc] - nf, -1] < 0.0).any())
+            self._mdbc(a["pos"], a["vel"], a["vel_visc"], a["mdbc_fit"], self.mdbc_rate, t, nf,
+                       a["rho"], a["mass"], a["normal"], a["noslip"], a["wall_id"],
+                       self._surface_table, b["centre"], b["omega"], self.active_mdbc,
+                       self._chunks(self.n_active_mdbc), self.fluid_start, g.stencil, g.lo,
+                       g.hi, g.periodic, p.h, p.rho0)
+            self._fit_time = t
+        elif self.n_active_mdbc:
+            self._mdbc_refresh(a["pos"], a["vel_visc"], a["rho"], a["mdbc_fit"],
+                               self.mdbc_rate, t - self._fit_time, nf, p.rho0, a["normal"],
+                               a["noslip"], a["wall_id"], self._surface_table, b["centre"],
+                               b["omega"], self.active_mdbc, self._chunks(self.n_active_mdbc),
+                               g.lo, g.hi, g.periodic)
         pressure_pass(a["rho"], p.rho0, p.tait_b, p.gamma, nf, self.active, self.n_active,
                       self.press, self.inv_rho)
         bounds = self._item_chunks()
@@ -423,7 +469,7 @@ class Stepper:
             self.bodies.advance(t, dt, "predictor")
         if nf:
             self._check_half_step(0.5 * dt * vmax)
-        self.rates(t + 0.5 * dt)
+        self.rates(t + 0.5 * dt, refit=p.mdbc_refit == "stage" or self._refit_corrector)
         if self.walls_move:
             self._set_solid_velocity(t + dt)
             ig.solid_corrector(nf, n, a["wall_id"], st.bodies["rigid"], a["pos"], a["vel"], dt,

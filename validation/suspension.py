@@ -36,8 +36,7 @@ LEVELS = {
     "d16": {"n_diameter": 16, "phi": (0.2, 0.4), "seed": (1,)},
     # d8 run four times longer (strain ~2-3 instead of ~0.7-1.4): the short runs are
     # transient at phi >= 0.3 (the sheared microstructure has not formed). Pure fluid: d8's.
-    # Adding seeds renames the runs (phi=X -> phi=X_seed=1): move the completed ones first.
-    "d8_long": {"n_diameter": 8, "phi": (0.1, 0.2, 0.3, 0.4), "seed": (1,),
+    "d8_long": {"n_diameter": 8, "phi": (0.1, 0.2, 0.3, 0.4), "seed": (1, 2, 3),
                 "set": ("t_visc=4",), "pure": "d8"},
 }
 PHI_M = 0.82

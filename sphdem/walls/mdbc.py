@@ -19,6 +19,17 @@ v_g comes from the same first-order corrected system as the density (METHOD.md a
 the Shepard value; Shepard is biased where the ghost's kernel support crosses the wall,
 which slowed the near-wall Poiseuille layer by 22 % at L/dp = 20), with the Shepard value
 as the fallback where the system is ill-conditioned.
+
+When: the fit is a gather of fluid around every ghost node, about a fluid particle's
+cost per wall particle. With `mdbc_refit` = 'stage' it runs at both symplectic force
+evaluations. With 'step' (the default) it runs once per step, at the first; the corrector
+extrapolates each particle's fit by dt/2 at the rate between its last two fits and
+re-evaluates vel_visc with its own stage's surface velocity (`mdbc_refresh_pass`).
+DualSPHysics skips the corrector's fit too (MdbcCorrector = 0 by default, Dominguez et al.
+2022) but keeps the predictor's values as they are: a lag of dt/2, which left a free-slip
+channel's accelerating plug 1.3 % behind F t in tests/test_conservation.py (3e-6 with the
+refit or the extrapolation). The fit record (rho_b, v_g, time) of each solid particle is
+the state array `mdbc_fit` (checkpointed), so a restart continues bit for bit.
 """
 import math
 
@@ -27,6 +38,7 @@ from functools import lru_cache
 import numpy as np
 from numba import njit, prange
 
+from ..fluid.interaction import FASTMATH
 from ..kernels import wendland_alpha, wendland_f, wendland_w
 from ..neighbours import min_image, run_buffers, stencil_runs, wrap_coordinate
 
@@ -73,12 +85,15 @@ def mdbc_pass(dim):
     dim = int(dim)
     nsys = dim + 1
 
-    @njit(cache=True, parallel=True)
-    def mdbc_kernel(pos, vel, vel_visc, rho, mass, normal, noslip, body, surface, centre,
-                    omega, items, bounds, fluid_start, st, grid_lo, grid_hi, periodic, h,
-                    rho0):
+    @njit(cache=True, parallel=True, fastmath=FASTMATH)
+    def mdbc_kernel(pos, vel, vel_visc, fit, fit_rate, t, n_fluid, rho, mass, normal, noslip,
+                    body, surface, centre, omega, items, bounds, fluid_start, st, grid_lo,
+                    grid_hi, periodic, h, rho0):
         """Update rho and vel_visc of the mDBC wall particles items[0 : bounds[-1]] from
-        their ghost nodes; chunk c (one per thread) takes bounds[c] .. bounds[c+1] - 1.
+        their ghost nodes at time t; chunk c (one per thread) takes bounds[c] ..
+        bounds[c+1] - 1. Per solid (row b - n_fluid) fit = (rho_b, v_g, time of the fit)
+        is kept, and fit_rate = d(rho_b, v_g)/dt from the previous fit (0 without one),
+        for `mdbc_surface_refresh`.
         The surface velocity at the ghost's surface point r_s = r_b + normal/2 is
         surface[w] + omega[w] x (r_s - centre[w]) for body w: surface[w] is its motion
         plus any sliding surface velocity (a conveyor belt), omega and centre (lab
@@ -93,11 +108,44 @@ def mdbc_pass(dim):
                 b = items[k]
                 _surface_velocity(b, body[b], dim, pos, normal, surface, centre, omega,
                                   periodic, grid_lo, grid_hi, v_wall)
-                _mdbc_one(b, dim, nsys, pos, vel, vel_visc, rho, mass, normal, noslip,
-                          v_wall, fluid_start, st, grid_lo, grid_hi, periodic, h, rho0,
-                          alpha, cut2, cell_lo, cell_hi, run_shift, m)
+                _mdbc_one(b, dim, nsys, pos, vel, vel_visc, fit, fit_rate, b - n_fluid, t, rho,
+                          mass, normal, noslip, v_wall, fluid_start, st, grid_lo, grid_hi,
+                          periodic, h, rho0, alpha, cut2, cell_lo, cell_hi, run_shift, m)
 
     return mdbc_kernel
+
+
+@lru_cache(maxsize=None)
+def mdbc_refresh_pass(dim):
+    """The compiled refresh for a dimension: with mdbc_refit = 'step' the symplectic
+    corrector does not refit; each mDBC particle takes its last fit advanced by `since`
+    (the time since the fit) at the fit's rate from the step before, rho_b = rho_fit +
+    since d rho_b/dt and v_g likewise (second order in dt, where the lagged fit alone
+    left a free-slip channel's accelerating plug 1.3 % behind), and vel_visc with its
+    body's surface velocity now, so a wall's or grain's no-slip follows its motion at
+    every stage. No gather: a few flops per particle."""
+    dim = int(dim)
+
+    @njit(cache=True, parallel=True)
+    def mdbc_surface_refresh(pos, vel_visc, rho, fit, fit_rate, since, n_fluid, rho0, normal,
+                             noslip, body, surface, centre, omega, items, bounds, grid_lo,
+                             grid_hi, periodic):
+        """rho and vel_visc of the mDBC particles items[0 : bounds[-1]] from their fit
+        advanced by `since` and the surface velocity of their body now."""
+        for c in prange(bounds.size - 1):
+            v_wall = np.empty(dim)
+            for k in range(bounds[c], bounds[c + 1]):
+                b = items[k]
+                i = b - n_fluid
+                rho[b] = max(fit[i, 0] + since * fit_rate[i, 0], rho0)
+                vg0 = fit[i, 1] + since * fit_rate[i, 1]
+                vg1 = fit[i, 2] + since * fit_rate[i, 2]
+                vg2 = fit[i, 3] + since * fit_rate[i, 3] if dim == 3 else 0.0
+                _surface_velocity(b, body[b], dim, pos, normal, surface, centre, omega,
+                                  periodic, grid_lo, grid_hi, v_wall)
+                _viscous_velocity(b, dim, vel_visc, normal, noslip, v_wall, vg0, vg1, vg2)
+
+    return mdbc_surface_refresh
 
 
 @njit(cache=True, inline="always")
@@ -124,11 +172,11 @@ def _surface_velocity(b, w, dim, pos, normal, surface, centre, omega, periodic, 
 
 
 @njit(cache=True, inline="always")
-def _mdbc_one(b, dim, nsys, pos, vel, vel_visc, rho, mass, normal, noslip, v_wall, fluid_start,
-              st,
-              grid_lo, grid_hi, periodic, h, rho0, alpha, cut2, cell_lo, cell_hi,
-              run_shift, m):
-    """mDBC density and viscous velocity of wall particle b (inlined in the pass)."""
+def _mdbc_one(b, dim, nsys, pos, vel, vel_visc, fit, fit_rate, i, t, rho, mass, normal, noslip,
+              v_wall, fluid_start, st, grid_lo, grid_hi, periodic, h, rho0, alpha, cut2,
+              cell_lo, cell_hi, run_shift, m):
+    """mDBC density and viscous velocity of wall particle b, and its fit record (inlined
+    in the pass)."""
     # ghost position, wrapped into periodic axes
     gp0 = pos[b, 0] + normal[b, 0]
     gp1 = pos[b, 1] + normal[b, 1]
@@ -294,7 +342,38 @@ def _mdbc_one(b, dim, nsys, pos, vel, vel_visc, rho, mass, normal, noslip, v_wal
     if rho_b < rho0:
         rho_b = rho0
     rho[b] = rho_b
-    # viscous velocity of the wall particle
+    _record_fit(i, dim, fit, fit_rate, t, rho_b, vg0, vg1, vg2)
+    _viscous_velocity(b, dim, vel_visc, normal, noslip, v_wall, vg0, vg1, vg2)
+
+
+@njit(cache=True, inline="always")
+def _record_fit(i, dim, fit, fit_rate, t, rho_b, vg0, vg1, vg2):
+    """fit_rate[i] = (new - previous fit) / (t - its time), 0 without a previous fit (the
+    particle was out of reach, or the run starts); a refit at the same time (a frame's
+    rates) keeps the rate. Then fit[i] = (rho_b, v_g, t)."""
+    tc = dim + 1
+    t_prev = fit[i, tc]
+    if t_prev >= 0.0 and t > t_prev:
+        inv = 1.0 / (t - t_prev)
+        fit_rate[i, 0] = (rho_b - fit[i, 0]) * inv
+        fit_rate[i, 1] = (vg0 - fit[i, 1]) * inv
+        fit_rate[i, 2] = (vg1 - fit[i, 2]) * inv
+        if dim == 3:
+            fit_rate[i, 3] = (vg2 - fit[i, 3]) * inv
+    elif not (t_prev >= 0.0):
+        for k in range(dim + 1):
+            fit_rate[i, k] = 0.0
+    fit[i, 0] = rho_b
+    fit[i, 1] = vg0
+    fit[i, 2] = vg1
+    if dim == 3:
+        fit[i, 3] = vg2
+    fit[i, tc] = t
+
+
+@njit(cache=True, inline="always")
+def _viscous_velocity(b, dim, vel_visc, normal, noslip, v_wall, vg0, vg1, vg2):
+    """vel_visc[b] from the ghost velocity and the surface velocity (module docstring)."""
     vw0 = v_wall[0]
     vw1 = v_wall[1]
     vw2 = v_wall[2] if dim == 3 else 0.0

@@ -32,7 +32,11 @@ SCENES = {
 
 def run_scene(case, sets, steps):
     module = load_case(os.path.join(ROOT, "cases", f"{case}.py"))
-    params, state, _ = build(module.build(apply_overrides(module.PARAMS, sets)))
+    scene = module.build(apply_overrides(module.PARAMS, sets))
+    # the stored states fit mDBC at both force evaluations (mdbc_refit = 'step', once per
+    # step with the corrector's extrapolation, came later: a different scheme)
+    scene.mdbc_refit = "stage"
+    params, state, _ = build(scene)
     stepper = Stepper(params, state)
     for _ in range(steps):
         stepper.step()

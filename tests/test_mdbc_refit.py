@@ -1,0 +1,54 @@
+"""mdbc_refit = 'step' (the default: the mDBC fit once per step, extrapolated over the
+corrector's half step at the rate between a particle's last two fits) against 'stage' (the
+fit at both symplectic evaluations): the same physics to well below the discretisation
+error, on a wall set in motion, a splashing free surface and a grain spinning in shear.
+Measured differences after 300 / 200 / 300 steps: 1.7e-6 of V0 (Couette start-up),
+4.4e-6 of rho0 in any density (dam break), 2.7e-6 of the disk's spin. Without the
+extrapolation (the predictor's fit kept as it is, DualSPHysics's MdbcCorrector = 0) the
+free-slip plug of test_conservation.py fell 1.3 % behind F t."""
+import os
+
+import numpy as np
+import pytest
+
+from sphdem.build import build
+from sphdem.case import apply_overrides, load_case
+from sphdem.stepper import Stepper
+
+CASES = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "cases")
+
+
+def _run(case, sets, steps, refit):
+    module = load_case(os.path.join(CASES, f"{case}.py"))
+    scene = module.build(apply_overrides(module.PARAMS, sets))
+    scene.mdbc_refit = refit
+    params, state, _ = build(scene)
+    stepper = Stepper(params, state)
+    for _ in range(steps):
+        stepper.step()
+    return stepper
+
+
+def _both(case, sets, steps):
+    once, every = (_run(case, sets, steps, r) for r in ("step", "stage"))
+    assert once.force_evaluations == every.force_evaluations == 2 * steps
+    return once.state, every.state
+
+
+def test_couette_start_up_same_with_one_fit_per_step():
+    a, b = _both("couette_2d", {"n_gap": 12}, 300)
+    fluid = a.by_pid("kind") == 0
+    v0 = np.abs(b.by_pid("vel")[fluid]).max()
+    assert np.abs(a.by_pid("vel")[fluid] - b.by_pid("vel")[fluid]).max() < 1e-5 * v0
+
+
+def test_dambreak_density_same_with_one_fit_per_step():
+    a, b = _both("dambreak_2d", {"n_width": 12}, 200)
+    assert np.abs(a.by_pid("rho") - b.by_pid("rho")).max() < 5e-5 * 1000.0
+
+
+def test_spinning_disk_same_with_one_fit_per_step():
+    a, b = _both("disk_in_shear_2d", {"n_radius": 5}, 300)
+    wa, wb = a.bodies["omega"][-1, 1], b.bodies["omega"][-1, 1]
+    assert wb != 0.0
+    assert wa == pytest.approx(wb, rel=3e-5)
