@@ -4,7 +4,8 @@ velocity profiles at three stations, the free surface against lubrication theory
 front's stationarity. Writes report/surge.md (+ surge_*.png, surge.json).
 
 Resumable: each run lives in validation/runs/surge/n<N>/ and is read, not rerun, when its
-summary.json exists.  python validation/surge.py [--quick]   (--quick: h_N/dp = 10 only)
+summary.json exists; an interrupted one continues from its checkpoint.
+    python validation/surge.py [--quick] [--levels 10 20 40]   (--quick: h_N/dp = 10 only)
 """
 import argparse
 import glob
@@ -21,12 +22,16 @@ RUNS = os.path.join(ROOT, "validation", "runs", "surge")
 TARGETS = {"uniform_depth_rel_error": 0.02, "profile_rmse_rel": 0.03, "surface_rel_error": 0.05}
 
 
-def get(n):
+def get(n, threads=1):
+    """The summary of the run at h_N/dp = n: read when complete, else run (continuing
+    from its checkpoint where an earlier session was cut off)."""
     out = os.path.join(RUNS, f"n{n}")
     path = os.path.join(out, "summary.json")
     if not os.path.exists(path):
-        print(f"running h_N/dp = {n} into {out}", flush=True)
-        run_case(case("surge_belt_2d"), {"n_depth": n}, out=out, progress=False, threads=1)
+        resume = os.path.exists(os.path.join(out, "checkpoint.h5"))
+        print(f"{'continuing' if resume else 'running'} h_N/dp = {n} in {out}", flush=True)
+        run_case(case("surge_belt_2d"), {"n_depth": n}, out=out, progress=False,
+                 threads=threads, restart=out if resume else None)
         s = json.load(open(path))
         s["code"] = code_version()
         json.dump(s, open(path, "w"), indent=1)
@@ -63,9 +68,13 @@ def main():
     ap.add_argument("--re", choices=("run", "read", "skip"), default="run",
                     help="the Re = 0.1 and 10 runs: run what is missing, read the kept ones, "
                          "or leave them out")
+    ap.add_argument("--levels", type=int, nargs="+", default=None,
+                    help="h_N/dp of the runs (default 10 20; 40 takes ~4 h on one thread "
+                         "and continues from its checkpoint when rerun)")
+    ap.add_argument("--threads", type=int, default=1)
     args = ap.parse_args()
-    levels = [10] if args.quick else [10, 20]
-    runs = {n: get(n) for n in levels}
+    levels = args.levels or ([10] if args.quick else [10, 20])
+    runs = {n: get(n, args.threads) for n in levels}
     mod = case("surge_belt_2d")
     rows = []
     for n, s in runs.items():
