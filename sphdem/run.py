@@ -243,7 +243,10 @@ class Simulation:
                              f"T_end = {t_end:.6g} s, the end time of this run, so nothing is "
                              f"left to run; to continue, raise the end time past the "
                              f"checkpoint: {how}")
-        st.arrays = {k: np.ascontiguousarray(v.astype(st.arrays[k].dtype)) for k, v in arrays.items()}
+        # arrays this scene does not make (e.g. mdbc_fit with DBC walls) are kept as read
+        st.arrays = {k: np.ascontiguousarray(v.astype(st.arrays[k].dtype if k in st.arrays
+                                                      else v.dtype))
+                     for k, v in arrays.items()}
         st.bodies = {k: np.ascontiguousarray(v.astype(st.bodies[k].dtype)) for k, v in bodies.items()}
         st.time, st.step = t, step
         self.frame = book["frame"]

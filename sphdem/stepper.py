@@ -140,7 +140,9 @@ class Stepper:
         self.n_fluid = nf = int(np.count_nonzero(kind == FLUID))
         if np.any(kind[:nf] != FLUID):
             order = fluid_first(kind)
-            state.arrays = {k: np.ascontiguousarray(v[order]) for k, v in a.items()}
+            # (per-particle arrays; the solids' own records, e.g. mdbc_fit, are made after)
+            state.arrays = {k: np.ascontiguousarray(v[order]) for k, v in a.items()
+                            if v.shape[0] == state.n}
             a = state.arrays
         n, dim = state.n, state.dim
         self._fit_spare = None
@@ -325,10 +327,11 @@ class Stepper:
             self._set_solid_velocity(t)
         self.bodies.set_surface_velocities(self._surface_table)
         if self.n_active_mdbc and (refit or self._fit_time is None):
-            # particles with no earlier fit have no rate: the corrector then refits too
-            # (decided from the persistent record, so a restart takes the same path)
-            self._refit_corrector = bool(
-                (a["mdbc_fit"][self.active_mdbc[:self.n_active_mdbc] - nf, -1] < 0.0).any())
+            # particles with no fit before t have no rate: the corrector then refits too
+            # (decided from the checkpointed record, so a restart takes the same path, also
+            # from the checkpoint of frame 0, whose fit is at t itself)
+            t_fit = a["mdbc_fit"][self.active_mdbc[:self.n_active_mdbc] - nf, -1]
+            self._refit_corrector = bool(((t_fit < 0.0) | (t_fit >= t)).any())
             self._mdbc(a["pos"], a["vel"], a["vel_visc"], a["mdbc_fit"], self.mdbc_rate, t, nf,
                        a["rho"], a["mass"], a["normal"], a["noslip"], a["wall_id"],
                        self._surface_table, b["centre"], b["omega"], self.active_mdbc,

@@ -52,3 +52,26 @@ def test_spinning_disk_same_with_one_fit_per_step():
     wa, wb = a.bodies["omega"][-1, 1], b.bodies["omega"][-1, 1]
     assert wb != 0.0
     assert wa == pytest.approx(wb, rel=3e-5)
+
+
+def test_restart_from_the_first_frame_is_bit_for_bit():
+    """A run's checkpoint of frame 0 already holds the fit at t = 0 (Simulation.run fits
+    before writing it); continuing from it must take the same path as the uninterrupted
+    run, whose step-1 corrector refits (no fit before t = 0, so no rate yet)."""
+    module = load_case(os.path.join(CASES, "couette_2d.py"))
+    params, state, _ = build(module.build(apply_overrides(module.PARAMS, {"n_gap": 10})))
+    full = Stepper(params, state)
+    full.sort()
+    full.rates(0.0)                              # as Simulation.run, before frame 0
+    frame0 = state.copy()
+    for _ in range(20):
+        full.step()
+    resumed = Stepper(params, frame0)
+    resumed.state_replaced()
+    resumed.sort()
+    resumed.rates(0.0)
+    for _ in range(20):
+        resumed.step()
+    assert resumed.state.time == full.state.time
+    for name in ("pos", "vel", "rho"):
+        assert np.array_equal(resumed.state.by_pid(name), full.state.by_pid(name)), name

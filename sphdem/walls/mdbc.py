@@ -349,8 +349,10 @@ def _mdbc_one(b, dim, nsys, pos, vel, vel_visc, fit, fit_rate, i, t, rho, mass, 
 @njit(cache=True, inline="always")
 def _record_fit(i, dim, fit, fit_rate, t, rho_b, vg0, vg1, vg2):
     """fit_rate[i] = (new - previous fit) / (t - its time), 0 without a previous fit (the
-    particle was out of reach, or the run starts); a refit at the same time (a frame's
-    rates) keeps the rate. Then fit[i] = (rho_b, v_g, t)."""
+    particle was never in reach, or the run starts); a refit at the same time (a frame's
+    rates) keeps the rate. A particle back in reach after an absence gets the mean rate
+    over that absence (its fluid is then at the edge of its support). Then fit[i] =
+    (rho_b, v_g, t)."""
     tc = dim + 1
     t_prev = fit[i, tc]
     if t_prev >= 0.0 and t > t_prev:
