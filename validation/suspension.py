@@ -9,7 +9,7 @@ built over several sessions. Levels:
 * d6: D = 6 dp, phi = 0.2, 0.4, seed 1, and the pure fluid: coarser than the issue's
   8 dp, the low end of the accuracy-against-cost chart (a third of d8's cost);
 * d8: D = 8 dp, phi = 0.1 ... 0.5 x seeds 1, 2, 3, and the pure fluid (phi = 0);
-* d16: D = 16 dp, phi = 0.2, 0.4, seed 1, and the pure fluid (16 x the cost of d8).
+* d16: D = 16 dp, phi = 0.2, 0.4, seed 1, t_visc = 4 (as d8_long), and the pure fluid (t_visc = 1).
 
 The report: mu_r per phi (mean and spread over seeds, and each run's spread in time)
 against Krieger & Dougherty (1959) with phi_m = 0.82 and with phi_m fitted, and Einstein's
@@ -33,7 +33,10 @@ RUNS_DIR = os.path.join(ROOT, "validation", "runs", "suspension")
 LEVELS = {
     "d6": {"n_diameter": 6, "phi": (0.2, 0.4), "seed": (1,)},
     "d8": {"n_diameter": 8, "phi": (0.1, 0.2, 0.3, 0.4, 0.5), "seed": (1, 2, 3)},
-    "d16": {"n_diameter": 16, "phi": (0.2, 0.4), "seed": (1,)},
+    # at the steady-state length of d8_long (~8 h a run on one thread: spread over
+    # sessions, each run continues from its checkpoint); the pure fluid settles by t_visc 1
+    "d16": {"n_diameter": 16, "phi": (0.2, 0.4), "seed": (1,), "set": ("t_visc=4",),
+            "pure_set": ("t_visc=1",)},
     # d8 run four times longer (strain ~2-3 instead of ~0.7-1.4): the short runs are
     # transient at phi >= 0.3 (the sheared microstructure has not formed). Pure fluid: d8's.
     "d8_long": {"n_diameter": 8, "phi": (0.1, 0.2, 0.3, 0.4), "seed": (1, 2, 3),
@@ -56,7 +59,9 @@ def run_level(level, workers):
                  f"seed={','.join(map(str, spec['seed']))}"] + fixed,
           os.path.join(RUNS_DIR, level), workers=workers, progress=True)
     if "pure" not in spec:
-        sweep(CASE, ["phi=0"] + fixed, os.path.join(RUNS_DIR, f"{level}_pure"), workers=1,
+        pure = [f"n_diameter={spec['n_diameter']}"] + list(spec.get("pure_set",
+                                                                    spec.get("set", ())))
+        sweep(CASE, ["phi=0"] + pure, os.path.join(RUNS_DIR, f"{level}_pure"), workers=1,
               progress=False)
 
 
