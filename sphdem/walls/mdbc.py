@@ -27,8 +27,8 @@ extrapolates each particle's fit by dt/2 at the rate between its last two fits a
 re-evaluates vel_visc with its own stage's surface velocity (`mdbc_refresh_pass`).
 DualSPHysics skips the corrector's fit too (MdbcCorrector = 0 by default, Dominguez et al.
 2022) but keeps the predictor's values as they are: a lag of dt/2, which left a free-slip
-channel's accelerating plug 1.3 % behind F t in tests/test_conservation.py (3e-6 with the
-refit or the extrapolation). The fit record (rho_b, v_g, time) of each solid particle is
+channel's accelerating plug 1.3 % behind F t in tests/test_conservation.py (9.9e-7 with
+the refit or the extrapolation, under the test's 3e-6). The fit record (rho_b, v_g, time) of each solid particle is
 the state array `mdbc_fit` (checkpointed), so a restart continues bit for bit.
 """
 import math
