@@ -210,11 +210,19 @@ class Simulation:
                 "limiters": dict(self.limiters),
                 "probes": {k: v["rows"] for k, v in self.probes.series.items()},
                 "next_probe": self.next_probe, "next_frame": self.next_frame,
-                "n_particles": self.stepper.state.n}
+                "n_particles": self.stepper.state.n, "mdbc_refit": self.params.mdbc_refit}
 
     def _restore(self, directory):
         arrays, t, step, book, bodies = read_restart(directory)
         check_restart_case(directory, book, self.case_name)
+        # checkpoints before mdbc_refit existed fitted at both stages
+        written = book.get("mdbc_refit", "stage")
+        if written != self.params.mdbc_refit:
+            self.info.setdefault("warnings", []).append(
+                f"resumed with mdbc_refit={self.params.mdbc_refit!r} from a checkpoint "
+                f"written with {written!r}: the run changes scheme at t = {t:.6g} s (the two "
+                f"agree to ~1e-5, tests/test_mdbc_refit.py); set scene.mdbc_refit = "
+                f"{written!r} to continue as it started")
         st = self.stepper.state
         if arrays["pos"].shape != st.arrays["pos"].shape:
             old = book.get("case_params", {})

@@ -75,3 +75,23 @@ def test_restart_from_the_first_frame_is_bit_for_bit():
     assert resumed.state.time == full.state.time
     for name in ("pos", "vel", "rho"):
         assert np.array_equal(resumed.state.by_pid(name), full.state.by_pid(name)), name
+
+
+def test_resuming_under_the_other_scheme_is_reported(tmp_path):
+    """A checkpoint records its mdbc_refit; a run resumed from it under the other one says
+    so in its summary's warnings (the schemes agree, but the run is not the one it began)."""
+    from sphdem.run import Simulation
+    module = load_case(os.path.join(CASES, "couette_2d.py"))
+    out = str(tmp_path / "run")
+
+    def scene(refit, t_end):
+        s = module.build(apply_overrides(module.PARAMS, {"n_gap": 10}))
+        s.mdbc_refit, s.t_end, s.output_interval = refit, t_end, 0.01
+        return s
+    Simulation(scene("stage", 0.01), out=out, progress=False).run()
+    same = Simulation(scene("stage", 0.02), out=out, progress=False)
+    same.run(restart=out)
+    assert not [w for w in same.summary["warnings"] if "mdbc_refit" in w]
+    other = Simulation(scene("step", 0.03), out=out, progress=False)
+    other.run(restart=out)
+    assert [w for w in other.summary["warnings"] if "mdbc_refit='step'" in w]
