@@ -31,25 +31,11 @@ def best(f, repeats):
 
 
 def passes(st, repeats):
-    a, g, p, b = st.state.arrays, st.grid, st.p, st.state.bodies
-
-    def mdbc():
-        st._mdbc(a["pos"], a["vel"], a["vel_visc"], a["mdbc_fit"], st.mdbc_rate,
-                 st.state.time, st.n_fluid, a["rho"], a["mass"], a["normal"], a["noslip"],
-                 a["wall_id"], st._surface_table, b["centre"], b["omega"], st.active_mdbc,
-                 st._chunks(st.n_active_mdbc), st.fluid_start, g.stencil, g.lo, g.hi,
-                 g.periodic, p.h, p.rho0)
-
-    def pair():
-        st._pair(a["pos"], a["vel"], a["vel_visc"], a["rho"], st.inv_rho, st.press, a["mass"],
-                 a["kind"], st.n_fluid, st.active, st._item_chunks(), st.fluid_start,
-                 st.solid_start, g.stencil, st._pair_params, st.acc, st.drho, st.gradc,
-                 st.divr, a["wall_id"], st.arm, st.body_buf, st.work, st.chunk_max)
-
-    out = {"step": best(st.step, repeats), "sort": best(st.sort, repeats),
-           "rates": best(lambda: st.rates(st.state.time), repeats),
-           "mdbc fit": best(mdbc, repeats), "pair pass": best(pair, repeats)}
-    return out
+    t = st.state.time
+    return {"step": best(st.step, repeats), "sort": best(st.sort, repeats),
+            "rates": best(lambda: st.rates(t), repeats),
+            "mdbc fit": best(lambda: st.mdbc_fit(t), repeats),
+            "pair pass": best(st.pair_pass, repeats)}
 
 
 def main():

@@ -54,8 +54,10 @@ REGISTRY = {
     "mdbc_refit": {
         "step": Model("step", "the mDBC ghost-node fit (wall density, ghost velocity) once "
                       "per step, at its first force evaluation; the symplectic corrector "
-                      "reuses it with the walls' and grains' surface velocity of its own "
-                      "stage (DualSPHysics's default, MdbcCorrector = 0): half the mDBC cost",
+                      "extrapolates each particle's fit over its half step (at the rate "
+                      "between its last two fits) with the walls' and grains' surface "
+                      "velocity of its own stage: half the mDBC cost (DualSPHysics skips "
+                      "the corrector's fit too, MdbcCorrector = 0, without extrapolating)",
                       "English et al. 2022; Dominguez et al. 2022 CPM 9:867"),
         "stage": Model("stage", "the mDBC fit at every force evaluation (both symplectic "
                        "stages)", "English et al. 2022"),

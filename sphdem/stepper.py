@@ -11,9 +11,9 @@ Schemes (by name, `StepParams.integrator`):
 where rates = [prescribed wall velocity -> mDBC -> EOS -> pair pass -> body forces]; with
 rigid bodies (grains), predictor and corrector also advance the bodies (bodies/rigid.py)
 with that stage's force and torque and place their particles. With `mdbc_refit` =
-'step' (the default, as DualSPHysics's MdbcCorrector = 0) the corrector's rates keep the
-predictor's mDBC fit and refresh only the surface velocity of the no-slip term. The
-neighbour cells
+'step' (the default) the corrector's rates do not refit mDBC: they extrapolate the
+predictor's fit over the half step and refresh the surface velocity of the no-slip term
+(walls/mdbc.py). The neighbour cells
 are built once per step at r^n and reused at r^{n+1/2}; the cell size carries a margin
 (`CELL_MARGIN`) that covers the half-step displacement, which is checked. Rates computed
 by `Simulation.run` before the first step (for frame 0) are reused, not recomputed.
@@ -36,6 +36,7 @@ from .bodies.rigid import lab_columns
 from .fluid.eos import pressure_pass
 from .fluid.interaction import Variant, make_pair_params, pair_pass
 from .kinds import FLUID, WALL_DBC, WALL_MDBC
+from .models import REGISTRY
 from .neighbours import (bin_particles, compact_active, counting_sort, gather_2d, make_grid,
                          mark_solids_near_fluid, reorder, uniform_bounds, weighted_bounds)
 from .state import PERSISTENT
@@ -199,8 +200,8 @@ class Stepper:
         self.mdbc_rate = np.zeros((n - nf if self.has_mdbc else 0, dim + 1))
         self._fit_time = None
         self._refit_corrector = True
-        if p.mdbc_refit not in ("step", "stage"):
-            raise ValueError(f"mdbc_refit={p.mdbc_refit!r}: 'step' or 'stage'")
+        if p.mdbc_refit not in REGISTRY["mdbc_refit"]:
+            raise ValueError(f"mdbc_refit={p.mdbc_refit!r}: one of {list(REGISTRY['mdbc_refit'])}")
         self._pair_params = make_pair_params(
             p.h, p.rho0, p.c0, p.tait_b, p.gamma, p.nu, p.eta2_visc, p.art_alpha, p.delta_phi,
             p.gravity, p.body_force, p.gravity if p.ddt_gravity is None else p.ddt_gravity)
@@ -315,8 +316,9 @@ class Stepper:
 
     def rates(self, t, refit=True):
         """Everything the right-hand side needs at time t, then the pair pass. refit=False
-        (the symplectic corrector with mdbc_refit = 'step') keeps the mDBC fit of the
-        step's first evaluation and refreshes only the surface velocity in vel_visc."""
+        (the symplectic corrector with mdbc_refit = 'step') does not refit mDBC: it
+        extrapolates each solid's last fit to t and refreshes the surface velocity of the
+        no-slip term (walls/mdbc.py)."""
         t0 = time.perf_counter()
         a = self.state.arrays
         p = self.p
@@ -327,17 +329,7 @@ class Stepper:
             self._set_solid_velocity(t)
         self.bodies.set_surface_velocities(self._surface_table)
         if self.n_active_mdbc and (refit or self._fit_time is None):
-            # particles with no fit before t have no rate: the corrector then refits too
-            # (decided from the checkpointed record, so a restart takes the same path, also
-            # from the checkpoint of frame 0, whose fit is at t itself)
-            t_fit = a["mdbc_fit"][self.active_mdbc[:self.n_active_mdbc] - nf, -1]
-            self._refit_corrector = bool(((t_fit < 0.0) | (t_fit >= t)).any())
-            self._mdbc(a["pos"], a["vel"], a["vel_visc"], a["mdbc_fit"], self.mdbc_rate, t, nf,
-                       a["rho"], a["mass"], a["normal"], a["noslip"], a["wall_id"],
-                       self._surface_table, b["centre"], b["omega"], self.active_mdbc,
-                       self._chunks(self.n_active_mdbc), self.fluid_start, g.stencil, g.lo,
-                       g.hi, g.periodic, p.h, p.rho0)
-            self._fit_time = t
+            self.mdbc_fit(t)
         elif self.n_active_mdbc:
             self._mdbc_refresh(a["pos"], a["vel_visc"], a["rho"], a["mdbc_fit"],
                                self.mdbc_rate, t - self._fit_time, nf, p.rho0, a["normal"],
@@ -346,17 +338,10 @@ class Stepper:
                                g.lo, g.hi, g.periodic)
         pressure_pass(a["rho"], p.rho0, p.tait_b, p.gamma, nf, self.active, self.n_active,
                       self.press, self.inv_rho)
-        bounds = self._item_chunks()
-        if self.chunk_max.shape[0] != bounds.size - 1:
-            self.chunk_max = np.zeros((bounds.size - 1, 2))
-            self.body_buf = np.zeros((bounds.size - 1, self.n_bodies, 6))
         if self.has_grains:
             solid_arms(self.active, self.n_active, a["wall_id"], a["pos"], b["centre"],
                        g.periodic, g.lo, g.hi, self.arm)
-        self._pair(a["pos"], a["vel"], a["vel_visc"], a["rho"], self.inv_rho, self.press, a["mass"],
-                   a["kind"], nf, self.active, bounds, self.fluid_start, self.solid_start,
-                   g.stencil, self._pair_params, self.acc, self.drho, self.gradc, self.divr,
-                   a["wall_id"], self.arm, self.body_buf, self.work, self.chunk_max)
+        self.pair_pass()
         # the fluid's force and torque on every body, into the body table
         reduce_chunks(self.body_buf, b["force"], b["torque"])
         self.force_evaluations += 1
@@ -364,6 +349,35 @@ class Stepper:
         self.timings["interaction"] += time.perf_counter() - t0
         if self.has_grains:
             self.bodies.add_spin_drag(self.active, self.n_active)
+
+    def mdbc_fit(self, t):
+        """The mDBC ghost fit of the active mDBC solids at time t (walls/mdbc.py)."""
+        a, g, p, b, nf = self.state.arrays, self.grid, self.p, self.state.bodies, self.n_fluid
+        # particles with no fit before t have no rate: the corrector then refits too
+        # (decided from the checkpointed record, so a restart takes the same path, also
+        # from the checkpoint of frame 0, whose fit is at t itself)
+        t_fit = a["mdbc_fit"][self.active_mdbc[:self.n_active_mdbc] - nf, -1]
+        self._refit_corrector = bool(((t_fit < 0.0) | (t_fit >= t)).any())
+        self._mdbc(a["pos"], a["vel"], a["vel_visc"], a["mdbc_fit"], self.mdbc_rate, t, nf,
+                   a["rho"], a["mass"], a["normal"], a["noslip"], a["wall_id"],
+                   self._surface_table, b["centre"], b["omega"], self.active_mdbc,
+                   self._chunks(self.n_active_mdbc), self.fluid_start, g.stencil, g.lo, g.hi,
+                   g.periodic, p.h, p.rho0)
+        self._fit_time = t
+
+    def pair_pass(self):
+        """The fused pair pass over the fluid and the active solids (fluid/interaction.py),
+        with chunks weighted by the last pass's work."""
+        a, g = self.state.arrays, self.grid
+        bounds = self._item_chunks()
+        if self.chunk_max.shape[0] != bounds.size - 1:
+            self.chunk_max = np.zeros((bounds.size - 1, 2))
+            self.body_buf = np.zeros((bounds.size - 1, self.n_bodies, 6))
+        self._pair(a["pos"], a["vel"], a["vel_visc"], a["rho"], self.inv_rho, self.press, a["mass"],
+                   a["kind"], self.n_fluid, self.active, bounds, self.fluid_start,
+                   self.solid_start, g.stencil, self._pair_params, self.acc, self.drho,
+                   self.gradc, self.divr, a["wall_id"], self.arm, self.body_buf, self.work,
+                   self.chunk_max)
 
     def time_step(self):
         """dt = C_CFL min(dt1, dt2, dt3) (supplement S.3-S.4); records the limiter."""
