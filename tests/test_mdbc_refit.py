@@ -5,7 +5,7 @@ error, on a wall set in motion, a splashing free surface and a grain spinning in
 Measured differences after 300 / 200 / 300 steps: 1.7e-6 of V0 (Couette start-up),
 4.4e-6 of rho0 in any density (dam break), 2.7e-6 of the disk's spin. Without the
 extrapolation (the predictor's fit kept as it is, DualSPHysics's MdbcCorrector = 0) the
-free-slip plug of test_conservation.py fell 1.3 % behind F t."""
+free-slip plug of test_conservation.py fell 1.3 % behind F t. Tolerances: ~3x those."""
 import os
 
 import numpy as np
@@ -39,19 +39,19 @@ def test_couette_start_up_same_with_one_fit_per_step():
     a, b = _both("couette_2d", {"n_gap": 12}, 300)
     fluid = a.by_pid("kind") == 0
     v0 = np.abs(b.by_pid("vel")[fluid]).max()
-    assert np.abs(a.by_pid("vel")[fluid] - b.by_pid("vel")[fluid]).max() < 1e-5 * v0
+    assert np.abs(a.by_pid("vel")[fluid] - b.by_pid("vel")[fluid]).max() < 5e-6 * v0
 
 
 def test_dambreak_density_same_with_one_fit_per_step():
     a, b = _both("dambreak_2d", {"n_width": 12}, 200)
-    assert np.abs(a.by_pid("rho") - b.by_pid("rho")).max() < 5e-5 * 1000.0
+    assert np.abs(a.by_pid("rho") - b.by_pid("rho")).max() < 1.2e-5 * 1000.0
 
 
 def test_spinning_disk_same_with_one_fit_per_step():
     a, b = _both("disk_in_shear_2d", {"n_radius": 5}, 300)
     wa, wb = a.bodies["omega"][-1, 1], b.bodies["omega"][-1, 1]
     assert wb != 0.0
-    assert wa == pytest.approx(wb, rel=3e-5)
+    assert wa == pytest.approx(wb, rel=8e-6)
 
 
 def test_restart_from_the_first_frame_is_bit_for_bit():
