@@ -62,6 +62,77 @@ def final_frame(s):
         return f["pos"][:], f["vel"][:], f["kind"][:]
 
 
+STATIONS = {"5hN": 5.0, "1hN": 1.0}      # distances behind the tip, in h_N
+
+
+def stationary_frames(s, least=3):
+    """The run's frames inside its stationary period (at least the last `least`)."""
+    paths = sorted(glob.glob(os.path.join(s["dir"], "frames", "*.h5")))
+    start = s["t_end"] - s["stationary_time"]
+    times = []
+    for path in paths:
+        with h5py.File(path) as f:
+            times.append(float(f.attrs["time"]))
+    keep = [p for p, t in zip(paths, times) if t >= start - 1e-9]
+    return keep if len(keep) >= least else paths[-least:]
+
+
+def averaged_front(s, paths, stations):
+    """Over the frames `paths`, in the frame of the tip (x.max() of the fluid): the mean
+    surface (d, h) in h_N and the velocity profiles at `stations` (slab centres z / h_N,
+    u / U_b, averaged over slabs of dp and frames)."""
+    mod = case("surge_belt_2d")
+    hn, ub, n = s["h_N"], s["U_b"], s["params"]["n_depth"]
+    dp = hn / n
+    dgrid = np.arange(0.1, 0.5 * s["params"]["length"], 0.1)
+    depths, slabs = [], {k: {} for k in stations}
+    for path in paths:
+        with h5py.File(path) as f:
+            fl = f["kind"][:] == 0
+            x, z, u = f["pos"][fl, 0], f["pos"][fl, 1], f["vel"][fl, 0]
+        tip = x.max()
+        xc, depth = mod._columns(x, z, dp, 4 * hn, tip)
+        order = np.argsort(tip - xc)
+        depths.append(np.interp(dgrid, (tip - xc)[order] / hn, depth[order] / hn))
+        for key, dist in stations.items():
+            sel = np.abs(x - (tip - dist * hn)) < 1.5 * dp
+            layer = np.floor(z[sel] / dp).astype(int)
+            for j in np.unique(layer):
+                slabs[key].setdefault(j, []).append(u[sel][layer == j].mean() / ub)
+    profiles = {}
+    for key, sl in slabs.items():
+        js = sorted(j for j in sl if len(sl[j]) == len(paths))   # slabs in every frame
+        profiles[key] = ((np.array(js) + 0.5) / n, np.array([np.mean(sl[j]) for j in js]))
+    return dgrid, np.mean(depths, axis=0), profiles
+
+
+def front_check(s, stations=STATIONS):
+    """The SPH velocity at `stations` against the steady Navier-Stokes flow inside the run's
+    own mean surface (validation/front_flow.py) and that flow against the local zero-flux
+    profile of lubrication theory: RMSE / U_b of each, and the curves for the figure."""
+    import front_flow
+    paths = stationary_frames(s)
+    dgrid, depth, profiles = averaged_front(s, paths, stations)
+    # the fluid ends dp/2 beyond the leading particle's centre
+    edge = 0.5 / s["params"]["n_depth"]
+    d = np.concatenate([[0.0], dgrid + edge])
+    h = np.concatenate([[depth[0]], depth])
+    basis, u, _ = front_flow.solve(d, h, reynolds=s["reynolds"],
+                                   upstream=min(12.0, dgrid[-1] - 1.0), spacing=0.04)
+    out = {"frames": len(paths)}
+    for key, dist in stations.items():
+        z, u_sph = profiles[key]
+        h_loc = np.interp(dist + edge, d, h)
+        u_ns = front_flow.profile(basis, u, -(dist + edge), np.minimum(z, 0.995 * h_loc))
+        u_lub = 3.0 / h_loc ** 2 * (h_loc * z - 0.5 * z * z) - 1.0
+        rms = lambda a, b: float(np.sqrt(np.mean((a - b) ** 2)))
+        out[key] = {"depth": float(h_loc), "sph_vs_ns": rms(u_sph, u_ns),
+                    "sph_vs_lubrication": rms(u_sph, u_lub), "ns_vs_lubrication":
+                    rms(u_ns, u_lub), "z": z.tolist(), "sph": u_sph.tolist(),
+                    "ns": u_ns.tolist(), "lubrication": u_lub.tolist()}
+    return out
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true")
@@ -150,6 +221,33 @@ def main():
     ax.legend(fontsize=7)
     savefig(fig, "surge_cost.png")
 
+    # the reference near the tip: Navier-Stokes inside each run's own mean surface
+    checks = {n: front_check(s) for n, s in runs.items()}
+    # the finest run's error along the surge
+    along = front_check(runs[levels[-1]], {f"{d:g}": d for d in (0.5, 1, 1.5, 2, 3, 5, 8)})
+    check_rows = [[f"h_N/dp = {n}", c["frames"]]
+                  + [f"{c[k]['depth']:.3f}" for k in STATIONS]
+                  + [f"{100 * c[k]['sph_vs_ns']:.2f} %" for k in STATIONS]
+                  + [f"{100 * c[k]['ns_vs_lubrication']:.2f} %" for k in STATIONS]
+                  for n, c in checks.items()]
+    along_rows = [[k, f"{along[k]['depth']:.3f}", f"{100 * along[k]['sph_vs_ns']:.2f} %",
+                   f"{along[k]['sph'][0] - along[k]['ns'][0]:+.3f}",
+                   f"{along[k]['sph'][-1] - along[k]['ns'][-1]:+.3f}",
+                   f"{100 * along[k]['ns_vs_lubrication']:.2f} %"]
+                  for k in along if k != "frames"]
+    fig, axes = plt.subplots(1, len(STATIONS), figsize=(7, 3.2), sharey=True)
+    for ax, (key, dist) in zip(axes, STATIONS.items()):
+        for n, c in checks.items():
+            ax.plot(c[key]["sph"], c[key]["z"], "o", ms=2.5, label=f"SPH h_N/dp = {n}")
+        c = checks[levels[-1]][key]
+        ax.plot(c["ns"], c["z"], "k-", lw=1, label="Navier-Stokes, the run's surface")
+        ax.plot(c["lubrication"], c["z"], "r:", lw=1, label="zero-flux profile")
+        ax.set_title(f"{dist:g} h_N behind the tip", fontsize=8)
+        ax.set_xlabel("u / U_b")
+    axes[0].set_ylabel("z / h_N")
+    axes[0].legend(fontsize=6)
+    savefig(fig, "surge_tip_reference.png")
+
     by_re = {} if args.re == "skip" else re_sweep(args.re == "run")
     if 10 in runs:
         by_re.setdefault(1.0, runs[10])
@@ -196,15 +294,50 @@ def main():
                "lubrication holds from d / h_N (5 %)", "front speed / U_b (last 20 %)",
                "stationary for (h_N / U_b)"], re_rows),
         "",
-        "The lubrication balance fails at the tip: the surface there is steep (dh/dx -> "
-        "infinity as h -> 0 in the thin-film solution), the pressure is not hydrostatic "
-        "normal to the bed and the velocity is not the parabolic zero-flux profile (the "
-        "particles at the tip roll over the belt); the column above gives the distance from "
-        "the tip beyond which the SPH surface stays within 5 % of h_N of the lubrication one. "
-        "'stationary for' is how long, at the end of the run, the front speed (fitted over "
-        "2 h_N / U_b windows) stayed below 0.05 U_b.\n",
+        "The lubrication surface fails at the tip: there the surface is steep (dh/dx -> "
+        "infinity as h -> 0 in the thin-film solution) and the pressure is not hydrostatic "
+        "normal to the bed; the column above gives the distance from the tip beyond which "
+        "the SPH surface stays within 5 % of h_N of the lubrication one. 'stationary for' is "
+        "how long, at the end of the run, the front speed (fitted over 2 h_N / U_b windows) "
+        "stayed below 0.05 U_b.\n",
+        "### Is the zero-flux profile the right reference at 1 h_N?\n",
+        "Near the tip the flow is not parallel (the fluid turns over from the surface to the "
+        "belt), so the local zero-flux profile of lubrication theory might not hold there. "
+        "An independent reference answers it: the steady Navier-Stokes flow (same Re) "
+        "inside each run's own free surface, averaged over its stationary frames, by "
+        "Taylor-Hood finite elements (`validation/front_flow.py`, scikit-fem): the surface "
+        "is a shear-free streamline, the belt moves at -U_b, the flow enters as the "
+        "zero-flux film of its depth 12 h_N behind the tip; gravity is a potential and "
+        "only shifts the pressure once the surface is given. Its own checks "
+        "(tests/test_front_flow.py): a flat film closed by a vertical nose keeps the film "
+        "profile to 0.06 % of U_b 1.5 depths from the nose (0.8 % at one depth), and "
+        "halving its mesh (0.04 to 0.02 h_N) moves the figures below by under 0.01 % of "
+        "U_b. SPH profiles here are averaged over the stationary frames (the "
+        "summary's are from the last frame alone).\n",
+        table(["resolution", "frames"] + [f"depth at {k} / h_N" for k in STATIONS]
+              + [f"SPH against Navier-Stokes, {k}" for k in STATIONS]
+              + [f"Navier-Stokes against zero-flux, {k}" for k in STATIONS], check_rows),
+        "",
+        f"Along the surge (h_N/dp = {levels[-1]}): RMSE of the SPH profile against the "
+        "Navier-Stokes one, and the differences in the slab next to the belt and at the "
+        "surface (in U_b).\n",
+        table(["d / h_N", "depth / h_N", "SPH against Navier-Stokes", "slab at the belt",
+               "top slab", "Navier-Stokes against zero-flux"], along_rows),
+        "",
+        "![tip reference](surge_tip_reference.png)\n",
+        "Findings. Given the surface, the flow at 1 h_N behind the tip is the local "
+        "zero-flux profile to about 0.1 % of U_b (0.01 % at 5 h_N; 1.3 % at 0.5 h_N): "
+        "lubrication's velocity profile holds there, and the 1 h_N figure measures SPH, not "
+        "the reference. The SPH error grows toward the tip with the same pattern at both "
+        "resolutions: the slab at the belt runs ahead of the belt (a slip) and the surface "
+        "lags, i.e. the sheared profile is too flat where the flow is thin; it falls by "
+        "about 3 times from h_N/dp = 10 to 20 (order ~1.6), so h_N/dp ~ 30 would bring 1 "
+        "h_N under 3 %. Lind/Skillen shifting does not help: the Skillen run at h_N/dp = 10 "
+        "lowered 1 h_N (12.3 to 5.2 %) but raised 5 h_N (3.2 to 9.5 %) and let the front "
+        "creep at +0.18 U_b.\n",
     ]
-    write_section("surge", "\n".join(md), {str(n): s for n, s in runs.items()})
+    write_section("surge", "\n".join(md), {str(n): {**s, "tip_reference": checks[n]}
+                                            for n, s in runs.items()})
     print("wrote", os.path.join(REPORT, "surge.md"))
 
 
