@@ -4,10 +4,19 @@ on top, started from rest.
 
 Reference: the Nusselt film, u(z) = (g sin(theta)/nu)(h_N z - z^2/2), surface speed
 g sin(theta) h_N^2 / (2 nu), Re = u_mean h_N / nu with u_mean = g sin(theta) h_N^2/(3 nu)
-(sphdem.analytic.nusselt_film). nu is chosen from Re, theta and h_N. summary.json reports
-the surface velocity error and the L-infinity / L2 errors of the layer-averaged profile
-(relative to the surface speed) at the end, and the start-up errors are not compared (the
-film start-up has no closed form).
+(sphdem.analytic.nusselt_film), reached from rest as the lower half of a plane Poiseuille
+start-up 2 h_N wide (the free surface is its shear-free mid-plane; Morris et al. 1997's
+series). nu is chosen from Re, theta and h_N. summary.json reports the surface velocity
+error and the L-infinity / L2 errors of the layer-averaged profile (relative to the
+surface speed) against that start-up solution at the run's end time (at the default
+t_visc = 4 it is within 5e-5 of the steady film; at 1.5 it was still 2.5 % short, which
+an SPH film running 2.4 % fast at steady state hid), and the steady-film errors too.
+
+Defaults, measured at steady state (surface speed error at h_N/dp = 10 / 20 / 40):
+laminar_renormalised without shifting +0.95 / +0.54 / +0.49 %; the plain Morris operator
++1.7 / +1.5 / +1.5 % (its lattice shortfall at h = sqrt(2) dp does not shrink with dp);
+Skillen shifting on top +5.5 / +3.8 / +2.5 % (plain) and +3.6 / +1.9 / +0.85 %
+(renormalised): shifting costs the film accuracy, so it is off here.
 """
 import math
 
@@ -22,13 +31,15 @@ PARAMS = {
     "depth": (0.01, "film depth h_N (m)"),
     "n_depth": (20, "particles across the film (h_N / dp)"),
     "n_length": (12, "particles along the periodic length"),
-    "t_visc": (1.5, "end time in units of h_N^2 / nu"),
+    "t_visc": (4.0, "end time in units of h_N^2 / nu (start-up within 5e-5 of steady)"),
     "wall": ("mdbc", "bed wall model"),
-    "shifting": ("skillen", "shifting model: skillen (time-consistent), lind or none"),
+    "shifting": ("none", "shifting model: none, skillen (time-consistent) or lind"),
     "integrator": ("symplectic", "time integration scheme: symplectic or verlet"),
     "diffusion": ("fourtakas", "density diffusion model"),
     "g": (9.81, "gravity (m/s^2)"),
     "coefh": (1.0, "h = coefh sqrt(2) dp"),
+    "viscosity": ("laminar_renormalised", "viscous operator: laminar_renormalised or "
+                                          "laminar (Morris / Lo & Shao)"),
     "frames": (10, "number of output frames"),
 }
 
@@ -60,6 +71,7 @@ def build(p):
     s.shifting = p["shifting"]
     s.integrator = p["integrator"]
     s.diffusion = p["diffusion"]
+    s.viscosity = p["viscosity"]
     s.t_end = p["t_visc"] * hn * hn / nu
     s.output_interval = s.t_end / p["frames"]
     s.probe_interval = s.t_end / 50
@@ -73,21 +85,26 @@ def evaluate(run):
     hn = p["depth"]
     dp = hn / p["n_depth"]
     ga, nu, us = film(p)
+    t = run.state.time
     pos = run.fluid("pos")
     zm, um = layer_profile(pos[:, 1], run.fluid("vel")[:, 0], dp)
     inside = zm < hn
     zm, um = zm[inside], um[inside]
-    uref = nusselt_film(zm, ga, nu, hn)
+    uref = nusselt_film(zm, ga, nu, hn, t)
     linf, l2 = profile_errors(um, uref, us)
+    linf_steady, _ = profile_errors(um, nusselt_film(zm, ga, nu, hn), us)
     top = pos[:, 1] > pos[:, 1].max() - 0.5 * dp
     u_top = float(run.fluid("vel")[top, 0].mean())
-    u_top_ref = float(nusselt_film(pos[top, 1].mean(), ga, nu, hn))
+    u_top_ref = float(nusselt_film(pos[top, 1].mean(), ga, nu, hn, t))
     return {
-        "reference": "Nusselt film u = (g sin(theta)/nu)(h z - z^2/2)",
+        "reference": "Nusselt film u = (g sin(theta)/nu)(h z - z^2/2), started from rest "
+                     "(half of a Poiseuille start-up 2 h wide) at the run's end time",
         "nu": nu, "surface_speed_ref": us,
         "surface_velocity": u_top, "surface_velocity_ref": u_top_ref,
         "surface_velocity_rel_error": (u_top - u_top_ref) / us,
         "linf_error_rel": linf, "l2_error_rel": l2,
+        "startup_left": float(1.0 - nusselt_film(hn, ga, nu, hn, t) / us),
+        "linf_error_rel_steady": linf_steady,
         "film_depth": float(pos[:, 1].max() + 0.5 * dp),
         "profile_z": zm.tolist(), "profile_u": um.tolist(), "profile_ref": uref.tolist(),
     }

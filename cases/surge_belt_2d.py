@@ -50,6 +50,8 @@ PARAMS = {
     "t_adv": (30.0, "end time in units of h_N / U_b"),
     "window": (0.2, "fraction of the run at its end for the final front velocity"),
     "shifting": ("none", "shifting model"),
+    "viscosity": ("laminar", "viscous operator: laminar (Morris / Lo & Shao, the paper's) or "
+                             "laminar_renormalised"),
     "g": (9.81, "gravity (m/s^2)"),
     "frames": (10, "number of output frames"),
 }
@@ -108,6 +110,7 @@ def build(p):
     s.length_scale = hn
     s.domain = ((-thick - dp, 0, -thick - dp), (lbed, 0, 5 * hn))
     s.shifting = p["shifting"]
+    s.viscosity = p["viscosity"]
     s.t_end = p["t_adv"] * hn / ub
     s.output_interval = s.t_end / p["frames"]
     s.probe_interval = min(s.t_end / 400, 0.1 * hn / ub)

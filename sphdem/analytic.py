@@ -31,10 +31,16 @@ def couette(z, t, v0, nu, gap, nterms=400):
     return u
 
 
-def nusselt_film(z, g_along, nu, depth):
-    """Uniform viscous film of `depth` on a slope (Nusselt): u = (g sin(theta)/nu)(h z - z^2/2)."""
+def nusselt_film(z, g_along, nu, depth, t=np.inf):
+    """Uniform viscous film of `depth` on a slope (Nusselt): u = (g sin(theta)/nu)(h z - z^2/2);
+    at a finite t, its start-up from rest: the free surface is the mid-plane of a plane
+    Poiseuille channel 2 depth wide (zero shear there), so the film is that channel's lower
+    half (Morris et al. 1997's series). The slowest mode decays as exp(-pi^2 nu t / (4 h^2)):
+    at t = 1.5 h^2 / nu the surface is still 2.5 % short of its steady speed."""
     z = np.asarray(z, float)
-    return g_along / nu * (depth * z - 0.5 * z ** 2)
+    if np.isinf(t):
+        return g_along / nu * (depth * z - 0.5 * z ** 2)
+    return poiseuille(z, t, g_along, nu, 2.0 * depth)
 
 
 def hydrostatic_pressure(z, rho0, g, height):

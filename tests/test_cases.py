@@ -93,10 +93,13 @@ def test_poiseuille_3d_extruded(case, run_case):
 
 def test_film_nusselt(case, run_case):
     """Viscous film at Re = 1 on a 10 degree slope, h/dp = 20 (nu from the corrected
-    Re formula of the case). Surface speed +0.86 % (issue 3's 1 % target kept: only
-    1.16x, so a change that costs the film accuracy shows here first), profile Linf
-    0.99 % (2 % kept, 2.0x), film depth +0.073 % of h_N (1 % -> 0.2 %, 2.7x)."""
+    Re formula of the case), at steady state (t_visc = 4) against the start-up series:
+    surface speed +0.54 % (issue 3's 1 % target kept, 1.9x), profile Linf 0.53 % (1 %,
+    1.9x), film depth -0.10 % of h_N (0.2 %, 2x). The plain Morris operator gives +1.5 %,
+    Skillen shifting on top +3.8 % (the start-up's 2.5 % shortfall at the former t_visc =
+    1.5 had hidden both)."""
     s, _ = run_case(case("film_2d"), {"Re": 1.0, "n_depth": 20})
     assert abs(s["surface_velocity_rel_error"]) < 0.01
-    assert s["linf_error_rel"] < 0.02
+    assert s["linf_error_rel"] < 0.01
     assert abs(s["film_depth"] / 0.01 - 1) < 2e-3
+    assert s["startup_left"] < 1e-4          # the run ends at the steady film

@@ -26,7 +26,7 @@ VARIANTS = {
 CASES = {
     # case, resolution key, levels (quick, full), error field, fixed settings, default shifting
     "poiseuille": ("poiseuille_2d", "n_gap", ((10, 20), (10, 20, 40)), "linf_error_rel", {"Re": 1.0}, "none"),
-    "film": ("film_2d", "n_depth", ((10, 20), (10, 20, 40)), "linf_error_rel", {"Re": 1.0}, "skillen"),
+    "film": ("film_2d", "n_depth", ((10, 20), (10, 20, 40)), "linf_error_rel", {"Re": 1.0}, "none"),
     "dambreak": ("dambreak_2d", "n_width", ((15, 25), (20, 40, 80)), "front_mean_rel_error",
                  {"T_end": 3.0}, "skillen"),
 }

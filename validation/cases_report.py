@@ -4,12 +4,41 @@ Re = 0.1, 1, 10, 100 (series solutions), viscous film (Nusselt).
 
     python validation/cases_report.py            # publication resolution
     python validation/cases_report.py --quick    # coarse, a few minutes
+    python validation/cases_report.py --film-only 20   # the film alone, its part replaced
 """
 import argparse
 
 import numpy as np
 
 from common import plt, run, savefig, table, write_section
+
+
+FILM_HEADING = "### Viscous film on a 10 degree slope"
+
+
+def film_section(n_film):
+    s = run("film_2d", {"Re": 1.0, "n_depth": n_film})
+    md = [f"{FILM_HEADING}, Re = 1 (h_N/dp = {n_film}, {s['params']['viscosity']}, shifting "
+          f"{s['params']['shifting']}, to t = {s['params']['t_visc']:g} h_N^2 / nu)\n",
+          table(["surface velocity err / u_s", "Linf / u_s", "L2 / u_s",
+                 "Linf against the steady film", "start-up left", "film depth / h_N"],
+                [[s["surface_velocity_rel_error"], s["linf_error_rel"], s["l2_error_rel"],
+                  s["linf_error_rel_steady"], s["startup_left"], s["film_depth"] / 0.01]])]
+    return md, s
+
+
+def film_only(n_film):
+    """Run the film again and replace its part of report/cases.md and cases.json."""
+    import json
+    import os
+    from common import REPORT
+    with open(os.path.join(REPORT, "cases.md")) as f:
+        text = f.read()
+    with open(os.path.join(REPORT, "cases.json")) as f:
+        res = json.load(f)
+    md, res["film"] = film_section(n_film)
+    head = text[:text.index(FILM_HEADING)] if FILM_HEADING in text else text + "\n"
+    write_section("cases", head + "\n".join(md), res)
 
 
 def main(quick):
@@ -64,17 +93,19 @@ def main(quick):
         axes[ci].legend(fontsize=7)
     md.append(table(["case", "Re", "Linf / u_max", "L2 / u_max", "start-up max Linf", "wall s"], rows))
     md.append(f"\n![profiles]({savefig(fig, 'channel_profiles.png')})\n")
-    # film
-    s = run("film_2d", {"Re": 1.0, "n_depth": n_film})
-    res["film"] = s
-    md.append(f"### Viscous film on a 10 degree slope, Re = 1 (h_N/dp = {n_film})\n")
-    md.append(table(["surface velocity err / u_s", "Linf / u_s", "L2 / u_s", "film depth / h_N"],
-                    [[s["surface_velocity_rel_error"], s["linf_error_rel"], s["l2_error_rel"],
-                      s["film_depth"] / 0.01]]))
+    film_md, res["film"] = film_section(n_film)
+    md += film_md
     write_section("cases", "\n".join(md), res)
 
 
 if __name__ == "__main__":
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true")
-    main(ap.parse_args().quick)
+    ap.add_argument("--film-only", type=int, metavar="N_DEPTH", default=None,
+                    help="run only the film (at h_N/dp = N_DEPTH) and replace its part of "
+                         "the report")
+    a = ap.parse_args()
+    if a.film_only:
+        film_only(a.film_only)
+    else:
+        main(a.quick)

@@ -15,6 +15,7 @@ report/convergence_dambreak.md (data: convergence_dambreak.json); report/converg
 their concatenation (a part not run this time keeps its last fragment).
 
     python validation/convergence.py [--quick] [--part channels|dambreak|all]
+                                     [--rerun film_2d ...]
 """
 import argparse
 import json
@@ -29,15 +30,30 @@ from common import REPORT, code_version, plt, run, savefig, table, write_section
 DAMBREAK_T_END = 3.0   # in units of sqrt(L / 2g): the front reaches Z ~ 4 (far wall Z = 5)
 
 
-def channels(quick):
+CHANNELS = (("poiseuille_2d", "n_gap"), ("couette_2d", "n_gap"), ("film_2d", "n_depth"))
+
+
+def channels(quick, rerun=None):
+    """`rerun`: the cases to run again; the others' summaries are read from the last
+    report/convergence.json where it has them (all are run when it does not)."""
     levels = (10, 20, 40) if quick else (10, 20, 40, 80)
     rows, data = [], {}
+    stored_path = os.path.join(REPORT, "convergence.json")
+    stored = {}
+    if rerun is not None and os.path.exists(stored_path):
+        with open(stored_path) as f:
+            stored = json.load(f)
     fig, ax = plt.subplots(figsize=(5, 3.6))
-    for name, key in (("poiseuille_2d", "n_gap"), ("couette_2d", "n_gap"), ("film_2d", "n_depth")):
+    for name, key in CHANNELS:
         for wall in ("mdbc", "dbc"):
             errs = []
             for n in levels:
-                s = run(name, {"Re": 1.0, key: n, "wall": wall})
+                kept = stored.get(f"{name}_{wall}_{n}")
+                if rerun is not None and name not in rerun and kept is not None:
+                    print(f"  {name} {wall} {n}: kept from {stored_path}")
+                    s = kept
+                else:
+                    s = run(name, {"Re": 1.0, key: n, "wall": wall})
                 data[f"{name}_{wall}_{n}"] = s
                 errs.append((n, s.get("linf_error_rel", math.nan), s.get("l2_error_rel", math.nan),
                              s["wall_seconds"]))
@@ -49,6 +65,13 @@ def channels(quick):
     ax.set(xlabel="particles across the gap / film", ylabel="Linf / u_max")
     ax.legend(fontsize=6)
     md = ["## Convergence (Re = 1)\n",
+          "Each case runs its defaults: Poiseuille and Couette the plain laminar operator "
+          "against their start-up series at the run's end; the film the renormalised "
+          "operator without shifting, to t = 4 h_N^2 / nu (steady to 5e-5), against the "
+          "film's start-up series. With mDBC the film's error levels off near 0.5 % from "
+          "h_N/dp = 20 on (the plain operator: 1.5 % at every resolution, the lattice "
+          "shortfall of the Morris sum at h = sqrt(2) dp, which does not shrink with dp; "
+          "the renormalisation is off where the free surface truncates the support).\n",
           table(["case", "wall", "L/dp", "Linf", "order", "L2", "order", "wall s"], rows),
           f"\n![convergence]({savefig(fig, 'convergence.png')})\n"]
     write_section("convergence_channels", "\n".join(md))
@@ -177,9 +200,9 @@ def assemble():
     write_section("convergence", "\n".join(parts))
 
 
-def main(quick, part):
+def main(quick, part, rerun=None):
     if part in ("channels", "all"):
-        channels(quick)
+        channels(quick, rerun)
     if part in ("dambreak", "all"):
         dambreak(quick)
     assemble()
@@ -189,5 +212,8 @@ if __name__ == "__main__":
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--part", choices=("channels", "dambreak", "all"), default="all")
+    ap.add_argument("--rerun", nargs="+", choices=[c for c, _ in CHANNELS], default=None,
+                    help="channels: run only these cases again, the others read from the "
+                         "last convergence.json")
     a = ap.parse_args()
-    main(a.quick, a.part)
+    main(a.quick, a.part, a.rerun)
