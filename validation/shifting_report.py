@@ -57,7 +57,35 @@ def main(quick):
                  "spacing CV"],
                 [[r["case"], r["resolution"], r["shifting"], r["error"], r["wall_seconds"],
                   r["median_spacing"], r["spacing_cv"]] for r in rows])]
+    md.append(reading(rows))
     write_section("shifting", "\n".join(md), rows)
+
+
+def reading(rows):
+    """The findings, from this run's rows."""
+    def get(label, n, model, key="error"):
+        r = [r for r in rows if r["case"] == label and r["resolution"] == n
+             and r["shifting"] == model]
+        return r[0][key] if r else float("nan")
+    db = sorted({r["resolution"] for r in rows if r["case"] == "dambreak"})
+    fl = sorted({r["resolution"] for r in rows if r["case"] == "film"})
+    per = lambda label, levels, model: " / ".join(f"{100 * get(label, n, model):.2f}"
+                                                  for n in levels)
+    return (
+        "\nReading. Dam break (L/dp " + " / ".join(map(str, db)) + "): the bulk's median "
+        "spacing is " + ", ".join(f"{m} " + " / ".join(f"{get('dambreak', n, m, 'median_spacing'):.3f}"
+                                                       for n in db) for m in MODELS)
+        + " dp (no shifting lets particles pair up), the front error (%) "
+        + ", ".join(f"{m} {per('dambreak', db, m)}" for m in MODELS)
+        + ": Skillen keeps the lowest or equal-lowest error with a better-ordered bulk, so "
+        "the dam break defaults to it. Film (h/dp " + " / ".join(map(str, fl)) + ", run to "
+        "steady state against its start-up series), Linf (%): "
+        + ", ".join(f"{m} {per('film', fl, m)}" for m in MODELS)
+        + ". The film starts on a lattice and stays ordered without shifting, so any "
+        "shifting only perturbs a steady shear flow: it runs without (its default). An "
+        "earlier reading that put Skillen first on the film compared at t = 1.5 h^2/nu, "
+        "where the start-up, still 2.5 % short of the steady film, cancelled the shifted "
+        "film's excess speed.\n")
 
 
 if __name__ == "__main__":
