@@ -9,7 +9,7 @@ start-up 2 h_N wide (the free surface is its shear-free mid-plane; Morris et al.
 series). nu is chosen from Re, theta and h_N. summary.json reports the surface velocity
 error and the L-infinity / L2 errors of the layer-averaged profile (relative to the
 surface speed) against that start-up solution at the run's end time (at the default
-t_visc = 4 it is within 5e-5 of the steady film; at 1.5 it was still 2.5 % short, which
+t_visc = 4 it is within 5.4e-5 of the steady film; at 1.5 it was still 2.5 % short, which
 an SPH film running 2.4 % fast at steady state hid), and the steady-film errors too.
 
 Defaults, measured at steady state (surface speed error at h_N/dp = 10 / 20 / 40):
@@ -31,7 +31,7 @@ PARAMS = {
     "depth": (0.01, "film depth h_N (m)"),
     "n_depth": (20, "particles across the film (h_N / dp)"),
     "n_length": (12, "particles along the periodic length"),
-    "t_visc": (4.0, "end time in units of h_N^2 / nu (start-up within 5e-5 of steady)"),
+    "t_visc": (4.0, "end time in units of h_N^2 / nu (start-up within 5.4e-5 of steady)"),
     "wall": ("mdbc", "bed wall model"),
     "shifting": ("none", "shifting model: none, skillen (time-consistent) or lind"),
     "integrator": ("symplectic", "time integration scheme: symplectic or verlet"),

@@ -67,7 +67,7 @@ def channels(quick, rerun=None):
     md = ["## Convergence (Re = 1)\n",
           "Each case runs its defaults: Poiseuille and Couette the plain laminar operator "
           "against their start-up series at the run's end; the film the renormalised "
-          "operator without shifting, to t = 4 h_N^2 / nu (steady to 5e-5), against the "
+          "operator without shifting, to t = 4 h_N^2 / nu (steady to 5.4e-5), against the "
           "film's start-up series. With mDBC the film's error levels off near 0.5 % from "
           "h_N/dp = 20 on (the plain operator: 1.5 % at every resolution, the lattice "
           "shortfall of the Morris sum at h = sqrt(2) dp, which does not shrink with dp; "

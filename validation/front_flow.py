@@ -8,7 +8,9 @@ upstream the flow is the fully developed zero-flux film of its depth,
 u(z) = (3 U_b / h^2)(h z - z^2/2) - U_b. Gravity is uniform, hence the gradient of a
 potential: it only shifts the pressure, and once the surface's shape is fixed the velocity
 follows from these kinematic conditions and the Reynolds number alone (the normal stress
-balance is what sets the shape; a penalty enforcing u . n = 0 carries it here). Lubrication
+balance is what sets the shape: eliminating the normal velocity on the surface drops it, so
+this reference judges the velocity inside the SPH surface, never the surface itself).
+Lubrication
 theory is the long-wave limit of the same problem; this solution keeps the non-parallel
 flow at the tip (the fluid turns over, from the surface down to the belt) and inertia.
 
@@ -16,7 +18,7 @@ Units: lengths in h_N, velocities in U_b; Re = U_b h_N / nu.
 """
 import numpy as np
 import skfem
-from scipy.sparse import bmat, coo_matrix, identity
+from scipy.sparse import bmat, coo_matrix
 from scipy.sparse.linalg import spsolve
 from skfem.helpers import ddot, div, dot, grad, sym_grad
 
@@ -33,7 +35,9 @@ def surface_mesh(d, h, upstream, spacing, nose=0.02):
     n_layers = max(4, int(np.ceil(depth(upstream) / spacing)))
     cols = [0.0]
     while cols[-1] < upstream:
-        cols.append(min(upstream, cols[-1] + spacing * min(1.0, max(0.15, depth(cols[-1])))))
+        step = spacing * min(1.0, max(0.15, depth(cols[-1])))
+        # the last column takes what is left, never a sliver of rounding error
+        cols.append(upstream if upstream - cols[-1] < 1.3 * step else cols[-1] + step)
     cols = np.array(cols)
     sigma = np.linspace(0.0, 1.0, n_layers + 1)
     x = np.repeat(-cols, sigma.size)
@@ -50,10 +54,10 @@ def surface_mesh(d, h, upstream, spacing, nose=0.02):
 def solve(d, h, reynolds, upstream=8.0, spacing=0.04, picard=40, tol=1e-10):
     """The steady flow inside the surface (d, h) (in h_N, tip at x = 0, flow region
     x < 0): returns (basis, velocity dofs, mesh). Picard iterations on the convective
-    term (Oseen), from the Stokes solution. On the surface each velocity node keeps only
-    its component along the smooth surface's tangent (u . n = 0 imposed node by node with
-    that curve's normal: with the polygon's facet normals two constraints would meet at
-    every vertex and pin it, the Babuska paradox); the shear-free condition is natural."""
+    term (Oseen), from the Stokes solution; raises if they do not converge. On the surface
+    each velocity node keeps only its tangential component (u . n = 0 node by node with the
+    consistent normal; with each facet's own normal two constraints would meet at every
+    vertex and pin it, the Babuska paradox); the shear-free condition is natural."""
     mesh, depth = surface_mesh(d, h, upstream, spacing)
     ev = skfem.ElementVector(skfem.ElementTriP2())
     ub = skfem.Basis(mesh, ev, intorder=4)
@@ -95,7 +99,10 @@ def solve(d, h, reynolds, upstream=8.0, spacing=0.04, picard=40, tol=1e-10):
     # smoothed over one element)
     corner = belt.all("u^1")[np.hypot(*ub.doflocs[:, belt.all("u^1")]) < 1e-12]
     value[corner] = 0.0
-    fixed = np.unique(np.concatenate([belt.all(), inl.all()]))
+    # + one pressure value: the level is free, and with the consistent normals the
+    # discrete flux through the boundary is zero, so the continuity row dropped with it
+    # is implied by the others
+    fixed = np.unique(np.concatenate([belt.all(), inl.all(), [n_u]]))
 
     # surface nodes: (u1, u2) = s (t_x, t_z), t normal to the surface's normal at the
     # node: a vertex takes the length-weighted mean of its two facets' normals (the
@@ -104,7 +111,8 @@ def solve(d, h, reynolds, upstream=8.0, spacing=0.04, picard=40, tol=1e-10):
     a, b = mesh.p[:, mesh.facets[0, top]], mesh.p[:, mesh.facets[1, top]]
     edge = b - a
     fn = np.vstack([-edge[1], edge[0]])                 # length-weighted facet normals
-    fn *= np.where(fn[1] < 0, -1.0, 1.0)                # pointing up, out of the fluid
+    inside = mesh.p[:, mesh.t[:, mesh.f2t[0, top]]].mean(axis=1) - 0.5 * (a + b)
+    fn *= np.where((fn * inside).sum(axis=0) > 0, -1.0, 1.0)    # out of the fluid
     vert = np.zeros((2, mesh.p.shape[1]))
     np.add.at(vert[0], mesh.facets[0, top], fn[0])
     np.add.at(vert[1], mesh.facets[0, top], fn[1])
@@ -137,7 +145,7 @@ def solve(d, h, reynolds, upstream=8.0, spacing=0.04, picard=40, tol=1e-10):
     u = value[:n_u].copy()
     for it in range(picard + 1):
         C = A if it == 0 else A + skfem.asm(convection, ub, a=ub.interpolate(u))
-        K = bmat([[C, -B.T], [-B, 1e-12 * identity(n_p)]], format="csr")
+        K = bmat([[C, -B.T], [-B, None]], format="csr")
         Kr = (T.T @ K @ T).tocsr()
         x0 = np.zeros(reduced.size)
         x0[col[fixed]] = value[fixed]
@@ -148,6 +156,9 @@ def solve(d, h, reynolds, upstream=8.0, spacing=0.04, picard=40, tol=1e-10):
         u = new
         if it > 0 and change < tol:
             break
+    else:
+        raise RuntimeError(f"front_flow.solve: Picard iterations at Re = {reynolds} did not "
+                           f"converge in {picard} (last change {change:.2e} U_b)")
     return ub, u, mesh
 
 

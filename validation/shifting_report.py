@@ -77,8 +77,10 @@ def reading(rows):
                                                        for n in db) for m in MODELS)
         + " dp (no shifting lets particles pair up), the front error (%) "
         + ", ".join(f"{m} {per('dambreak', db, m)}" for m in MODELS)
-        + ": Skillen keeps the lowest or equal-lowest error with a better-ordered bulk, so "
-        "the dam break defaults to it. Film (h/dp " + " / ".join(map(str, fl)) + ", run to "
+        + "; the lowest front error: " + ", ".join(
+            f"{min(MODELS, key=lambda m: get('dambreak', n, m))} at L/dp {n}" for n in db)
+        + ". The dam break defaults to Skillen: the lowest or within a few tenths of a point "
+        "of it, with a bulk ordered between none's and Lind's. Film (h/dp " + " / ".join(map(str, fl)) + ", run to "
         "steady state against its start-up series), Linf (%): "
         + ", ".join(f"{m} {per('film', fl, m)}" for m in MODELS)
         + ". The film starts on a lattice and stays ordered without shifting, so any "
