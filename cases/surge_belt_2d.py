@@ -50,8 +50,8 @@ PARAMS = {
     "t_adv": (30.0, "end time in units of h_N / U_b"),
     "window": (0.2, "fraction of the run at its end for the final front velocity"),
     "shifting": ("none", "shifting model"),
-    "viscosity": ("laminar", "viscous operator: laminar (Morris / Lo & Shao, the paper's) or "
-                             "laminar_renormalised"),
+    "viscosity": ("laminar_renormalised", "viscous operator: laminar_renormalised or laminar "
+                                          "(Morris / Lo & Shao, the paper's)"),
     "g": (9.81, "gravity (m/s^2)"),
     "frames": (10, "number of output frames"),
 }

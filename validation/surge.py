@@ -40,6 +40,31 @@ def get(n, threads=1):
     return s
 
 
+# other settings of the same surge (runs/surge_variants/<name>; run with --variants, else
+# read where complete)
+VARIANTS = {
+    "n10_laminar": {"n_depth": 10, "viscosity": "laminar"},
+    "n20_laminar": {"n_depth": 20, "viscosity": "laminar"},
+    "n10_skillen": {"n_depth": 10, "shifting": "skillen", "viscosity": "laminar"},
+}
+
+
+def variant(name, run):
+    """The summary of VARIANTS[name] (run, or continued from its checkpoint, when `run`),
+    or None when it has not completed."""
+    out = os.path.join(ROOT, "validation", "runs", "surge_variants", name)
+    path = os.path.join(out, "summary.json")
+    if not os.path.exists(path):
+        if not run:
+            return None
+        resume = os.path.exists(os.path.join(out, "checkpoint.h5"))
+        run_case(case("surge_belt_2d"), VARIANTS[name], out=out, progress=False,
+                 restart=out if resume else None)
+    s = json.load(open(path))
+    s["dir"] = out
+    return s
+
+
 RE_SWEEP = (0.1, 10.0)     # with the Re = 1 run of n10: Re = 0.1, 1, 10 at h_N/dp = 10
 
 
@@ -52,7 +77,8 @@ def re_sweep(run):
     out = os.path.join(RUNS, "re")
     if run:
         sweep(os.path.join(ROOT, "cases", "surge_belt_2d.py"),
-              [f"Re={','.join(str(r) for r in RE_SWEEP)}", "n_depth=10"], out, workers=1,
+              [f"Re={','.join(str(r) for r in RE_SWEEP)}", "n_depth=10", "viscosity=laminar"],
+              out, workers=1,
               progress=False)
     return {s["params"]["Re"]: s for s in completed_runs(out)}
 
@@ -101,7 +127,7 @@ def averaged_front(s, paths, stations):
                 slabs[key].setdefault(j, []).append(u[sel][layer == j].mean() / ub)
     profiles = {}
     for key, sl in slabs.items():
-        js = sorted(j for j in sl if len(sl[j]) == len(paths))   # slabs in every frame
+        js = sorted(j for j in sl if 2 * len(sl[j]) >= len(paths))  # in half the frames
         profiles[key] = ((np.array(js) + 0.5) / n, np.array([np.mean(sl[j]) for j in js]))
     return dgrid, np.mean(depths, axis=0), profiles
 
@@ -143,6 +169,8 @@ def main():
                     help="h_N/dp of the runs (default 10 20; 40 takes ~4 h on one thread "
                          "and continues from its checkpoint when rerun)")
     ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--variants", action="store_true",
+                    help="run the VARIANTS not yet complete (else only read them)")
     args = ap.parse_args()
     levels = args.levels or ([10] if args.quick else [10, 20])
     runs = {n: get(n, args.threads) for n in levels}
@@ -248,6 +276,23 @@ def main():
     axes[0].legend(fontsize=6)
     savefig(fig, "surge_tip_reference.png")
 
+    variant_rows = []
+    for name, sets in VARIANTS.items():
+        v = variant(name, args.variants)
+        if v is None:
+            variant_rows.append([name, ", ".join(f"{k}={x}" for k, x in sets.items()),
+                                 "not run yet"] + [""] * 5)
+            continue
+        c = front_check(v)
+        st = v["profile_rmse_by_station"]
+        variant_rows.append([name, ", ".join(f"{k}={x}" for k, x in sets.items()),
+                             f"{100 * v['uniform_depth_rel_error']:.2f} %",
+                             f"{100 * st['uniform']:.2f} / {100 * st['5hN']:.2f} / "
+                             f"{100 * st['1hN']:.2f} %",
+                             f"{100 * c['5hN']['sph_vs_ns']:.2f} / {100 * c['1hN']['sph_vs_ns']:.2f} %",
+                             f"{100 * v['surface_rel_error']:.2f} %",
+                             f"{v['front_velocity_final']:+.4f}", f"{v['stationary_time_adv']:.2f}"])
+
     by_re = {} if args.re == "skip" else re_sweep(args.re == "run")
     if 10 in runs:
         by_re.setdefault(1.0, runs[10])
@@ -269,7 +314,8 @@ def main():
         f"{s0['reynolds']:g}, theta = {p['theta_deg']:g} deg, h_N = {s0['h_N']:g} m, nu = "
         f"{s0['nu']:.4g} m^2/s, U_b = {s0['U_b']:.4g} m/s, started from a block "
         f"{p['length']:g} h_N long with the uniform profile, run to t = {p['t_adv']:g} h_N / U_b; "
-        "one thread on the 2-core VM. Reference: the zero-flux uniform flow (depth "
+        "one thread on the 2-core VM; viscous operator laminar_renormalised (the case's "
+        "default; the paper's plain laminar operator is among the variants below). Reference: the zero-flux uniform flow (depth "
         "h_N = sqrt(3 nu U_b / (g sin theta)), profile (g sin theta / nu)(h_N z - z^2/2) - U_b) "
         "and the lubrication front profile d tan(theta)/h_N = artanh(H) - H (the paper's "
         "supplement, Figs. S1-S3). Profiles are compared with the local zero-flux profile "
@@ -310,9 +356,10 @@ def main():
         "zero-flux film of its depth 12 h_N behind the tip; gravity is a potential and "
         "only shifts the pressure once the surface is given. Its own checks "
         "(tests/test_front_flow.py): a flat film closed by a vertical nose keeps the film "
-        "profile to 0.06 % of U_b 1.5 depths from the nose (0.8 % at one depth), and "
-        "halving its mesh (0.04 to 0.02 h_N) moves the figures below by under 0.01 % of "
-        "U_b. SPH profiles here are averaged over the stationary frames (the "
+        "profile to 0.03 % of U_b 1.5 depths from the nose (0.8 % at one depth), nothing "
+        "crosses the boundary, the curved surface carries 2e-4 of the belt's shear; halving "
+        "its mesh (0.04 to 0.02 h_N, tried once on the h_N/dp = 20 run) moved the figures "
+        "below by under 0.01 % of U_b. SPH profiles here are averaged over the stationary frames (the "
         "summary's are from the last frame alone).\n",
         table(["resolution", "frames"] + [f"depth at {k} / h_N" for k in STATIONS]
               + [f"SPH against Navier-Stokes, {k}" for k in STATIONS]
@@ -325,16 +372,28 @@ def main():
                "top slab", "Navier-Stokes against zero-flux"], along_rows),
         "",
         "![tip reference](surge_tip_reference.png)\n",
+        "Other settings of the same surge (`--variants` runs the missing ones into "
+        "validation/runs/surge_variants/; 'against Navier-Stokes' as above, time-averaged):\n",
+        table(["variant", "settings", "uniform depth error",
+               "profile RMSE uniform / 5 h_N / 1 h_N (last frame, zero-flux)",
+               "against Navier-Stokes 5 h_N / 1 h_N", "surface error (d > 2 h_N)",
+               "front speed / U_b", "stationary for (h_N / U_b)"], variant_rows),
+        "",
         "Findings. Given the surface, the flow at 1 h_N behind the tip is the local "
         "zero-flux profile to about 0.1 % of U_b (0.01 % at 5 h_N; 1.3 % at 0.5 h_N): "
         "lubrication's velocity profile holds there, and the 1 h_N figure measures SPH, not "
         "the reference. The SPH error grows toward the tip with the same pattern at both "
-        "resolutions: the slab at the belt runs ahead of the belt (a slip) and the surface "
-        "lags, i.e. the sheared profile is too flat where the flow is thin; it falls by "
-        "about 3 times from h_N/dp = 10 to 20 (order ~1.6), so h_N/dp ~ 30 would bring 1 "
-        "h_N under 3 %. Lind/Skillen shifting does not help: the Skillen run at h_N/dp = 10 "
-        "lowered 1 h_N (12.3 to 5.2 %) but raised 5 h_N (3.2 to 9.5 %) and let the front "
-        "creep at +0.18 U_b.\n",
+        "resolutions: the slab next to the belt lags the belt (a slip) and the surface lags "
+        "too, i.e. the sheared profile is too flat where the flow is thin. It falls by "
+        "about 2.6 times from h_N/dp = 10 to 20 (order ~1.4 from two points; 3 times with "
+        "the plain operator), so h_N/dp ~ 30 might bring 1 h_N under 3 %; the h_N/dp = 40 "
+        "run will say. The renormalised operator takes the uniform depth from 0.73 % to "
+        "0.16 % at h_N/dp = 20: with the plain operator the film runs as if nu were 1.5 % "
+        "lower (the lattice shortfall measured on the film, cases/film_2d.py), and "
+        "h_N ~ sqrt(nu) is then 0.75 % low. Skillen "
+        "shifting does not help (variants below: at h_N/dp = 10 it lowers the last "
+        "frame's 1 h_N figure but raises 5 h_N and lets the front creep at +0.18 U_b, so "
+        "the surge is not stationary and the zero-flux reference does not apply).\n",
     ]
     write_section("surge", "\n".join(md), {str(n): {**s, "tip_reference": checks[n]}
                                             for n, s in runs.items()})
