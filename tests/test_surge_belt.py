@@ -1,9 +1,10 @@
 """Short version of the stationary surge on a conveyor belt (cases/surge_belt_2d.py):
 coarse (h_N / dp = 6, to t = 20 h_N / U_b), asserting loose targets on a run that is
-not yet fully stationary. Measured here: uniform depth -3.2 %, uniform-zone profile RMSE
-2.5 % of U_b (5.96 % and 4.6 % at 5 h_N and 1 h_N behind the tip), front speed
-+0.052 U_b, surface up to 14.6 % of h_N below the lubrication profile at d = 2-3 h_N
-(the coarse front is rounder than the thin-film balance)."""
+not yet fully stationary. Measured here (the case's laminar_renormalised operator):
+uniform depth -3.0 %, uniform-zone profile RMSE 2.4 % of U_b (3.2 % and 4.1 % at 5 h_N and
+1 h_N behind the tip), front speed +0.033 U_b, surface up to 15.3 % of h_N below the
+lubrication profile (the coarse front is rounder than the thin-film balance); the plain
+laminar operator gave -3.2 %, 2.5 %, +0.052 U_b and 14.6 %."""
 import pytest
 
 
