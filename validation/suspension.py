@@ -204,10 +204,39 @@ def findings(stats):
               "near gaps under 2h falls (" + ", ".join(
                   f"{d6[phi]['unresolved_gap_fraction']:.2f} to "
                   f"{d8[phi]['unresolved_gap_fraction']:.2f}" for phi, _, _ in same)
-            + "): the shortfall does not converge away at these resolutions. D = 16 dp will "
-              "tell the unresolved lubrication (which shrinks with dp) from the two limits "
-              "that do not depend on dp. ")
-    text += ("Those limits: the disks cannot reach the walls of a 10 D channel (a "
+            + "): the shortfall does not converge away at these resolutions. ")
+    fine = stats.get("d16_short", ({}, {}))[0].get("runs", [])
+    if fine:
+        def seed1(level, phi):
+            runs = stats.get(level, ({}, {}))[0].get("runs", [])
+            return next((r for r in runs if round(r["params"]["phi"], 6) == phi
+                         and r["params"]["seed"] == 1), None)
+        parts = []
+        for r16 in sorted(fine, key=lambda r: r["params"]["phi"]):
+            phi = round(r16["params"]["phi"], 6)
+            chain = [(n, seed1(lv, phi)) for n, lv in ((6, "d6"), (8, "d8"))] + [(16, r16)]
+            chain = [(n, r) for n, r in chain if r is not None]
+            parts.append(f"phi = {phi:g}: mu_r " + " / ".join(
+                f"{r['mu_r']:.3f}" for _, r in chain) + " at D = " + " / ".join(
+                str(n) for n, _ in chain) + " dp, near gaps under 2h " + " / ".join(
+                f"{r['unresolved_gap_fraction']:.2f}" for _, r in chain)
+                + f" (KD {100 * r16['kd_rel_error']:+.1f} % at 16 dp)")
+        changes = []
+        for r16 in sorted(fine, key=lambda r: r["params"]["phi"]):
+            phi = round(r16["params"]["phi"], 6)
+            r8 = seed1("d8", phi)
+            if r8 is not None:
+                changes.append(f"{100 * (r16['mu_r'] / r8['mu_r'] - 1):+.0f} % at phi = {phi:g}")
+        text += ("The resolution study at the same protocol (t_visc = 1, seed 1, the same "
+                 "packings scaled; `--levels d16_short`): " + "; ".join(parts) + ". From "
+                 "8 to 16 dp mu_r changes by " + ", ".join(changes) + " while the share of "
+                 "near gaps under 2h halves: where the disks crowd, the lubrication in the "
+                 "gaps that 8 dp cannot resolve is what the coarse runs miss (at phi = 0.2 the "
+                 "change is within the seeds' spread). ")
+    else:
+        text += ("D = 16 dp will tell the unresolved lubrication (which shrinks with dp) "
+                 "from the two limits that do not depend on dp. ")
+    text += ("The dp-independent limits: the disks cannot reach the walls of a 10 D channel (a "
              "depleted layer that lowers a flux-based mu_r), and the strain reached "
              "(0.5-1.4) leaves the microstructure close to the random packing; at phi >= "
              "0.4 the mean velocity still drifts between the halves of the window.\n\n")
