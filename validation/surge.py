@@ -60,6 +60,9 @@ def variant(name, run):
         resume = os.path.exists(os.path.join(out, "checkpoint.h5"))
         run_case(case("surge_belt_2d"), VARIANTS[name], out=out, progress=False,
                  restart=out if resume else None)
+        s = json.load(open(path))
+        s["code"] = code_version()
+        json.dump(s, open(path, "w"), indent=1)
     s = json.load(open(path))
     s["dir"] = out
     return s
