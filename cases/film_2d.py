@@ -9,8 +9,10 @@ start-up 2 h_N wide (the free surface is its shear-free mid-plane; Morris et al.
 series). nu is chosen from Re, theta and h_N. summary.json reports the surface velocity
 error and the L-infinity / L2 errors of the layer-averaged profile (relative to the
 surface speed) against that start-up solution at the run's end time (at the default
-t_visc = 4 it is within 5.4e-5 of the steady film; at 1.5 it was still 2.5 % short, which
-an SPH film running 2.4 % fast at steady state hid), and the steady-film errors too.
+t_visc = 4 it is within 5.4e-5 of the steady film; at the former 1.5 it was still 2.5 %
+short, which hid an SPH film running fast: the former defaults, plain operator and Skillen
+shifting, were +2.5 % against the start-up there and +3.8 % at steady state), and the
+steady-film errors too.
 
 Defaults, measured at steady state (surface speed error at h_N/dp = 10 / 20 / 40):
 laminar_renormalised without shifting +0.95 / +0.54 / +0.49 %; the plain Morris operator
