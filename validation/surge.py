@@ -22,15 +22,17 @@ RUNS = os.path.join(ROOT, "validation", "runs", "surge")
 TARGETS = {"uniform_depth_rel_error": 0.02, "profile_rmse_rel": 0.03, "surface_rel_error": 0.05}
 
 
-def get(n, threads=1):
-    """The summary of the run at h_N/dp = n: read when complete, else run (continuing
-    from its checkpoint where an earlier session was cut off)."""
-    out = os.path.join(RUNS, f"n{n}")
+def resumable_run(out, sets, threads=1, run=True):
+    """The summary of the surge with `sets` in `out`: read when complete; else, when `run`,
+    run it (continuing from its checkpoint where an earlier session was cut off) and record
+    the code version; None when it has not completed and `run` is False."""
     path = os.path.join(out, "summary.json")
     if not os.path.exists(path):
+        if not run:
+            return None
         resume = os.path.exists(os.path.join(out, "checkpoint.h5"))
-        print(f"{'continuing' if resume else 'running'} h_N/dp = {n} in {out}", flush=True)
-        run_case(case("surge_belt_2d"), {"n_depth": n}, out=out, progress=False,
+        print(f"{'continuing' if resume else 'running'} {sets} in {out}", flush=True)
+        run_case(case("surge_belt_2d"), sets, out=out, progress=False,
                  threads=threads, restart=out if resume else None)
         s = json.load(open(path))
         s["code"] = code_version()
@@ -38,6 +40,11 @@ def get(n, threads=1):
     s = json.load(open(path))
     s["dir"] = out
     return s
+
+
+def get(n, threads=1):
+    """The summary of the run at h_N/dp = n (run or continued when not complete)."""
+    return resumable_run(os.path.join(RUNS, f"n{n}"), {"n_depth": n}, threads)
 
 
 # other settings of the same surge (runs/surge_variants/<name>; run with --variants, else
@@ -52,20 +59,8 @@ VARIANTS = {
 def variant(name, run):
     """The summary of VARIANTS[name] (run, or continued from its checkpoint, when `run`),
     or None when it has not completed."""
-    out = os.path.join(ROOT, "validation", "runs", "surge_variants", name)
-    path = os.path.join(out, "summary.json")
-    if not os.path.exists(path):
-        if not run:
-            return None
-        resume = os.path.exists(os.path.join(out, "checkpoint.h5"))
-        run_case(case("surge_belt_2d"), VARIANTS[name], out=out, progress=False,
-                 restart=out if resume else None)
-        s = json.load(open(path))
-        s["code"] = code_version()
-        json.dump(s, open(path, "w"), indent=1)
-    s = json.load(open(path))
-    s["dir"] = out
-    return s
+    return resumable_run(os.path.join(ROOT, "validation", "runs", "surge_variants", name),
+                         VARIANTS[name], run=run)
 
 
 RE_SWEEP = (0.1, 10.0)     # with the Re = 1 run of n10: Re = 0.1, 1, 10 at h_N/dp = 10
