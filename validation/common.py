@@ -17,6 +17,7 @@ import matplotlib.pyplot as plt  # noqa: E402,F401
 from sphdem.case import load_case  # noqa: E402
 from sphdem.run import run_case  # noqa: E402
 from sphdem.stepper import SimulationUnstable  # noqa: E402
+from run_archive import archive_run, restore_runs  # noqa: E402,F401
 
 _cache = {}
 
@@ -45,6 +46,7 @@ def resumable_run(runs_dir, name, case_name, sets):
     interrupted validation script resumes where it stopped."""
     out = os.path.join(runs_dir, name)
     path = os.path.join(out, "summary.json")
+    restore_runs(out)
     if os.path.exists(path):
         with open(path) as f:
             s = json.load(f)
@@ -71,12 +73,15 @@ def resumable_run(runs_dir, name, case_name, sets):
         with open(info) as f:
             s.update(json.load(f))
     s["dir"] = out
+    archive_run(out)
     return s
 
 
 def completed_runs(folder):
-    """The summaries (+ 'dir') of the completed runs of a sweep folder, by run name."""
+    """The summaries (+ 'dir') of the completed runs of a sweep folder, by run name (those
+    kept only in validation/archive/ are restored first; each is archived)."""
     out = []
+    restore_runs(folder)
     if not os.path.isdir(folder):
         return out
     for name in sorted(os.listdir(folder)):
@@ -86,6 +91,7 @@ def completed_runs(folder):
                 s = json.load(f)
             if s.get("status") == "completed":
                 s["dir"] = os.path.join(folder, name)
+                archive_run(s["dir"])
                 out.append(s)
     return out
 

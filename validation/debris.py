@@ -19,7 +19,8 @@ import os
 
 import numpy as np
 
-from common import ROOT, code_version, completed_runs, plt, savefig, table, write_section
+from common import (ROOT, code_version, completed_runs, plt, restore_runs, savefig, table,
+                    write_section)
 
 CASE = os.path.join(ROOT, "cases", "debris_surge_2d.py")
 RUNS_DIR = os.path.join(ROOT, "validation", "runs", "debris")
@@ -180,9 +181,11 @@ def main():
     if not args.report_only:
         from sphdem.sweep import sweep
         if args.phi:
+            restore_runs(RUNS_DIR)
             sweep(CASE, [f"phi={args.phi}"] + args.set, RUNS_DIR, workers=args.workers)
         if args.sensitivity:
             for name, sets in SENSITIVITY.items():
+                restore_runs(os.path.join(SENSITIVITY_DIR, name))
                 sweep(CASE, [f"phi={SENSITIVITY_PHI}", *sets],
                       os.path.join(SENSITIVITY_DIR, name), workers=args.workers)
     runs = load()

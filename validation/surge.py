@@ -15,7 +15,8 @@ import os
 import h5py
 import numpy as np
 
-from common import REPORT, ROOT, case, code_version, plt, savefig, table, write_section
+from common import (REPORT, ROOT, archive_run, case, code_version, plt, restore_runs, savefig,
+                    table, write_section)
 from sphdem.run import run_case
 
 RUNS = os.path.join(ROOT, "validation", "runs", "surge")
@@ -27,6 +28,7 @@ def resumable_run(out, sets, threads=1, run=True):
     run it (continuing from its checkpoint where an earlier session was cut off) and record
     the code version; None when it has not completed and `run` is False."""
     path = os.path.join(out, "summary.json")
+    restore_runs(out)
     if not os.path.exists(path):
         if not run:
             return None
@@ -39,6 +41,7 @@ def resumable_run(out, sets, threads=1, run=True):
         json.dump(s, open(path, "w"), indent=1)
     s = json.load(open(path))
     s["dir"] = out
+    archive_run(out)
     return s
 
 
@@ -73,6 +76,7 @@ def re_sweep(run):
     from common import completed_runs
     from sphdem.sweep import sweep
     out = os.path.join(RUNS, "re")
+    restore_runs(out)
     if run:
         sweep(os.path.join(ROOT, "cases", "surge_belt_2d.py"),
               [f"Re={','.join(str(r) for r in RE_SWEEP)}", "n_depth=10", "viscosity=laminar"],
@@ -87,6 +91,43 @@ def final_frame(s):
 
 
 STATIONS = {"5hN": 5.0, "1hN": 1.0}      # distances behind the tip, in h_N
+ALONG = {f"{d:g}": d for d in (0.5, 1, 1.5, 2, 3, 5, 8)}   # the error along the surge
+
+
+def record(s):
+    """What the report needs from the run's frames, which validation/archive/ does not
+    keep: the time-averaged profiles against Navier-Stokes at STATIONS and ALONG the surge
+    (front_check) and the last frame's particles at the three stations of the summary;
+    computed once into the run's record.json (archived)."""
+    path = os.path.join(s["dir"], "record.json")
+    if not os.path.exists(path):
+        check = front_check(s, {**STATIONS, **ALONG})
+        rec = {"tip_reference": {k: check[k] for k in ("frames", *STATIONS)},
+               "along": {k: check[k] for k in ("frames", *ALONG)},
+               "last_frame": last_frame_stations(s)}
+        with open(path, "w") as f:
+            json.dump(rec, f)
+        archive_run(s["dir"])
+    with open(path) as f:
+        return json.load(f)
+
+
+def last_frame_stations(s):
+    """The last frame's fluid particles within 1.5 dp of the summary's three stations
+    (z / h_N, u / U_b) and the local depth there / h_N."""
+    pos, vel, kind = final_frame(s)
+    fl = kind == 0
+    x, z, u = pos[fl, 0], pos[fl, 1], vel[fl, 0]
+    hn, ub = s["h_N"], s["U_b"]
+    dp = hn / s["params"]["n_depth"]
+    tip = x.max()
+    out = {}
+    for name, xs in (("uniform zone", 0.5 * (4 * hn + tip - 12 * hn)),
+                     ("5 h_N behind the tip", tip - 5 * hn), ("1 h_N behind the tip", tip - hn)):
+        sel = np.abs(x - xs) < 1.5 * dp
+        out[name] = {"z": (z[sel] / hn).tolist(), "u": (u[sel] / ub).tolist(),
+                     "depth": float((z[sel].max() + 0.5 * dp) / hn)}
+    return out
 
 
 def stationary_frames(s, least=3):
@@ -197,23 +238,15 @@ def main():
     ax.legend(fontsize=7)
     savefig(fig, "surge_surface.png")
 
+    records = {n: record(s) for n, s in runs.items()}
     fig, axes = plt.subplots(1, 3, figsize=(9, 3.2), sharey=True)
-    for n, s in runs.items():
-        pos, vel, kind = final_frame(s)
-        fl = kind == 0
-        x, z, u = pos[fl, 0], pos[fl, 1], vel[fl, 0]
-        hn, ub = s["h_N"], s["U_b"]
-        dp = hn / n
-        tip = x.max()
-        stations = {"uniform zone": 0.5 * (4 * hn + tip - 12 * hn), "5 h_N behind the tip":
-                    tip - 5 * hn, "1 h_N behind the tip": tip - hn}
-        for ax, (name, xs) in zip(axes, stations.items()):
-            sel = np.abs(x - xs) < 1.5 * dp
-            h = z[sel].max() + 0.5 * dp
-            ax.plot(u[sel] / ub, z[sel] / hn, ".", ms=2, label=f"h_N/dp = {n}")
+    for n, rec in records.items():
+        for ax, (name, st) in zip(axes, rec["last_frame"].items()):
+            h = st["depth"]
+            ax.plot(st["u"], st["z"], ".", ms=2, label=f"h_N/dp = {n}")
             zz = np.linspace(0, h, 50)
-            ax.plot((3 * ub / h ** 2 * (h * zz - 0.5 * zz ** 2) - ub) / ub, zz / hn, "-", lw=1,
-                    label=f"zero-flux profile, h = {h / hn:.3f} h_N")
+            ax.plot(3 / h ** 2 * (h * zz - 0.5 * zz ** 2) - 1, zz, "-", lw=1,
+                    label=f"zero-flux profile, h = {h:.3f} h_N")
             ax.set_title(name, fontsize=8)
             ax.set_xlabel("u / U_b")
     axes[0].set_ylabel("z / h_N")
@@ -248,9 +281,9 @@ def main():
     savefig(fig, "surge_cost.png")
 
     # the reference near the tip: Navier-Stokes inside each run's own mean surface
-    checks = {n: front_check(s) for n, s in runs.items()}
+    checks = {n: rec["tip_reference"] for n, rec in records.items()}
     # the finest run's error along the surge
-    along = front_check(runs[levels[-1]], {f"{d:g}": d for d in (0.5, 1, 1.5, 2, 3, 5, 8)})
+    along = records[levels[-1]]["along"]
     check_rows = [[f"h_N/dp = {n}", c["frames"]]
                   + [f"{c[k]['depth']:.3f}" for k in STATIONS]
                   + [f"{100 * c[k]['sph_vs_ns']:.2f} %" for k in STATIONS]
@@ -281,7 +314,7 @@ def main():
             variant_rows.append([name, ", ".join(f"{k}={x}" for k, x in sets.items()),
                                  "not run yet"] + [""] * 5)
             continue
-        c = front_check(v)
+        c = record(v)["tip_reference"]
         st = v["profile_rmse_by_station"]
         variant_rows.append([name, ", ".join(f"{k}={x}" for k, x in sets.items()),
                              f"{100 * v['uniform_depth_rel_error']:.2f} %",

@@ -25,7 +25,8 @@ import os
 
 import numpy as np
 
-from common import ROOT, code_version, completed_runs, plt, savefig, table, write_section
+from common import (ROOT, code_version, completed_runs, plt, restore_runs, savefig, table,
+                    write_section)
 from sphdem.analytic import confined_krieger_dougherty, krieger_dougherty
 
 CASE = os.path.join(ROOT, "cases", "suspension_poiseuille_2d.py")
@@ -57,6 +58,8 @@ def confined(phi, width_over_d=10.0):
 def run_level(level, workers):
     from sphdem.sweep import sweep
     spec = LEVELS[level]
+    for folder in (level, f"{spec.get('pure', level)}_pure"):
+        restore_runs(os.path.join(RUNS_DIR, folder))
     fixed = [f"n_diameter={spec['n_diameter']}"] + list(spec.get("set", ()))
     sweep(CASE, [f"phi={','.join(map(str, spec['phi']))}",
                  f"seed={','.join(map(str, spec['seed']))}"] + fixed,

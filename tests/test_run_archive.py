@@ -1,0 +1,92 @@
+"""validation/run_archive.py: what the reports read from a completed run survives the loss
+of validation/runs/ (not committed) and comes back where it was; frames, checkpoints and
+other large files are not kept."""
+import json
+import os
+import sys
+
+import pytest
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "validation"))
+import run_archive  # noqa: E402
+
+
+@pytest.fixture
+def places(tmp_path, monkeypatch):
+    runs, archive = tmp_path / "runs", tmp_path / "archive"
+    monkeypatch.setattr(run_archive, "RUNS_ROOT", str(runs))
+    monkeypatch.setattr(run_archive, "ARCHIVE", str(archive))
+    monkeypatch.setattr(run_archive, "ARCHIVE_LIMIT", 1000)
+    return runs, archive
+
+
+def make_run(folder, status="completed"):
+    (folder / "probes").mkdir(parents=True)
+    (folder / "frames").mkdir()
+    (folder / "summary.json").write_text(json.dumps({"status": status, "mu_r": 1.25}))
+    (folder / "probes" / "front.csv").write_text("t,value\n0,1\n1,2\n")
+    (folder / "frames" / "frame_00000.h5").write_bytes(b"x" * 10)
+    (folder / "checkpoint.h5").write_bytes(b"x" * 10)
+    (folder / "grains.h5").write_bytes(b"x" * 2000)          # over the limit
+
+
+def test_archive_then_restore_round_trip(places):
+    runs, archive = places
+    sweep = runs / "suspension" / "d8"
+    make_run(sweep / "phi=0.2_seed=1")
+    make_run(sweep / "phi=0.4_seed=1")
+    for name in ("phi=0.2_seed=1", "phi=0.4_seed=1"):
+        copied = run_archive.archive_run(str(sweep / name))
+        assert sorted(os.path.relpath(c, archive / "suspension" / "d8" / name)
+                      for c in copied) == ["probes/front.csv", "summary.json"]
+    # a second call copies nothing: the archive is up to date
+    assert run_archive.archive_run(str(sweep / "phi=0.2_seed=1")) == []
+    # the checkout goes; the sweep folder comes back with its summaries and probes only
+    import shutil
+    shutil.rmtree(runs)
+    restored = run_archive.restore_runs(str(sweep))
+    assert sorted(os.path.basename(r) for r in restored) == ["phi=0.2_seed=1", "phi=0.4_seed=1"]
+    back = sweep / "phi=0.4_seed=1"
+    assert json.loads((back / "summary.json").read_text())["mu_r"] == 1.25
+    assert (back / "probes" / "front.csv").read_text().splitlines()[-1] == "1,2"
+    assert not (back / "frames").exists() and not (back / "checkpoint.h5").exists()
+    assert not (back / "grains.h5").exists()
+    # nothing is restored over a run that is there
+    assert run_archive.restore_runs(str(sweep)) == []
+    # a single run folder restores itself
+    shutil.rmtree(back)
+    assert run_archive.restore_runs(str(back)) == [str(back)]
+
+
+def test_archive_refuses_a_folder_outside_the_runs(places, tmp_path):
+    make_run(tmp_path / "elsewhere")
+    with pytest.raises(ValueError, match="not under"):
+        run_archive.archive_run(str(tmp_path / "elsewhere"))
+
+
+def test_an_unfinished_run_is_carried_and_leaves_the_archive_when_complete(places):
+    runs, archive = places
+    run = runs / "surge" / "n40"
+    make_run(run)
+    (run / "summary.json").unlink()
+    with pytest.raises(ValueError, match="checkpoint"):
+        run_archive.carry_run(str(runs / "surge"))          # not the run: no checkpoint
+    carried = sorted(os.path.relpath(c, archive / "surge" / "n40")
+                     for c in run_archive.carry_run(str(run)))
+    assert carried == ["checkpoint.h5", "frames/frame_00000.h5", "probes/front.csv"]
+    import shutil
+    shutil.rmtree(runs)
+    assert run_archive.restore_runs(str(run)) == [str(run)]
+    assert (run / "checkpoint.h5").exists() and (run / "frames" / "frame_00000.h5").exists()
+    # a later checkpoint of the run itself is not overwritten
+    (run / "checkpoint.h5").write_bytes(b"later")
+    assert run_archive.restore_runs(str(run)) == []
+    assert (run / "checkpoint.h5").read_bytes() == b"later"
+    # it completes: the archive keeps the summary and probes, no longer the carried state
+    (run / "summary.json").write_text(json.dumps({"status": "completed"}))
+    run_archive.archive_run(str(run))
+    kept = sorted(os.path.relpath(os.path.join(d, f), archive / "surge" / "n40")
+                  for d, _, fs in os.walk(archive / "surge" / "n40") for f in fs)
+    assert kept == ["probes/front.csv", "summary.json"]
+    with pytest.raises(ValueError, match="completed"):
+        run_archive.carry_run(str(run))

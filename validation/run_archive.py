@@ -1,0 +1,100 @@
+"""What survives the checkout: validation/runs/ (raw runs: frames, checkpoints) is not
+committed and is lost with the machine, so the small files the reports read from each
+completed run (ARCHIVED) are copied to validation/archive/ (committed), at the same place,
+and copied back when a script finds them missing. A report can then be rebuilt, and a
+sweep skips the runs it already has, in a later session. A long run that a session must
+leave unfinished is carried the same way (`python validation/run_archive.py --carry DIR`:
+its checkpoint, frames and probes), restored where it stopped and continued; its carried
+state leaves the archive once it completes."""
+import glob
+import os
+import shutil
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+RUNS_ROOT = os.path.join(ROOT, "validation", "runs")
+ARCHIVE = os.path.join(ROOT, "validation", "archive")
+ARCHIVED = ("summary.json", "run_info.json", "record.json", "probes/*.csv", "grains.h5")
+ARCHIVE_LIMIT = 4_000_000      # bytes: larger files are not kept (say so)
+CARRIED = ("checkpoint.h5", "frames/*.h5", "frames.xdmf", "probes/*.csv", "run_info.json")
+CARRY_LIMIT = 16_000_000       # bytes a carried file may have
+
+
+def archive_run(run_dir):
+    """Copy the small files (ARCHIVED) of the completed run in `run_dir` under
+    validation/runs/ to the same place under validation/archive/, where missing or older;
+    returns the files copied."""
+    rel = os.path.relpath(run_dir, RUNS_ROOT)
+    if rel.startswith(os.pardir):
+        raise ValueError(f"archive_run: {run_dir} is not under {RUNS_ROOT}; only "
+                         "validation runs are archived")
+    dest = os.path.join(ARCHIVE, rel)
+    for stale in ("checkpoint.h5", "frames", "frames.xdmf"):      # carried while unfinished
+        stale = os.path.join(dest, stale)
+        if os.path.isdir(stale):
+            shutil.rmtree(stale)
+        elif os.path.exists(stale):
+            os.remove(stale)
+    copied = []
+    return _copy(run_dir, dest, ARCHIVED, ARCHIVE_LIMIT)
+
+
+def _copy(run_dir, dest, patterns, limit):
+    copied = []
+    for pattern in patterns:
+        for src in glob.glob(os.path.join(run_dir, pattern)):
+            if os.path.getsize(src) > limit:
+                print(f"  archive: {src} is over {limit} bytes, not kept", flush=True)
+                continue
+            dst = os.path.join(dest, os.path.relpath(src, run_dir))
+            if os.path.exists(dst) and os.path.getmtime(dst) >= os.path.getmtime(src):
+                continue
+            os.makedirs(os.path.dirname(dst), exist_ok=True)
+            shutil.copy2(src, dst)
+            copied.append(dst)
+    return copied
+
+
+def carry_run(run_dir):
+    """Keep the state of the unfinished run in `run_dir` (CARRIED: checkpoint, frames,
+    probes) in validation/archive/ so that a later session continues it; returns the files
+    copied."""
+    if os.path.exists(os.path.join(run_dir, "summary.json")):
+        raise ValueError(f"carry_run: {run_dir} has completed; archive_run keeps it")
+    if not os.path.exists(os.path.join(run_dir, "checkpoint.h5")):
+        raise ValueError(f"carry_run: {run_dir} has no checkpoint.h5 to continue from")
+    rel = os.path.relpath(run_dir, RUNS_ROOT)
+    if rel.startswith(os.pardir):
+        raise ValueError(f"carry_run: {run_dir} is not under {RUNS_ROOT}")
+    return _copy(run_dir, os.path.join(ARCHIVE, rel), CARRIED, CARRY_LIMIT)
+
+
+def restore_runs(folder):
+    """Copy back from validation/archive/ the completed runs under `folder` (a run, or a
+    folder of runs, under validation/runs/) whose summary.json is missing there, so that
+    sweeps skip them and the reports read them; returns the run folders restored."""
+    src_root = os.path.join(ARCHIVE, os.path.relpath(folder, RUNS_ROOT))
+    restored = []
+    for marker in ("summary.json", "checkpoint.h5"):
+        for path in glob.glob(os.path.join(src_root, "**", marker), recursive=True):
+            src = os.path.dirname(path)
+            dst = os.path.normpath(os.path.join(folder, os.path.relpath(src, src_root)))
+            # never over a completed run, nor over a run's own later checkpoint
+            if os.path.exists(os.path.join(dst, "summary.json")) or (
+                    marker == "checkpoint.h5" and os.path.exists(os.path.join(dst, marker))):
+                continue
+            shutil.copytree(src, dst, dirs_exist_ok=True)
+            restored.append(dst)
+    if restored:
+        print(f"  restored {len(restored)} run(s) of {os.path.relpath(folder, ROOT)} from "
+              "validation/archive/", flush=True)
+    return restored
+
+
+if __name__ == "__main__":
+    import argparse
+    ap = argparse.ArgumentParser(description="keep the state of unfinished runs in "
+                                 "validation/archive/ (commit it) to continue them later")
+    ap.add_argument("--carry", nargs="+", required=True, metavar="RUN_DIR")
+    for run_dir in ap.parse_args().carry:
+        copied = carry_run(os.path.abspath(run_dir))
+        print(f"{run_dir}: {len(copied)} file(s) carried")
