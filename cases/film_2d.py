@@ -35,6 +35,7 @@ PARAMS = {
     "n_length": (12, "particles along the periodic length"),
     "t_visc": (4.0, "end time in units of h_N^2 / nu (start-up within 5.4e-5 of steady)"),
     "wall": ("mdbc", "bed wall model"),
+    "slip": ("noslip", "wall no-slip image: noslip (mirror) or noslip_quadratic"),
     "shifting": ("none", "shifting model: none, skillen (time-consistent) or lind"),
     "integrator": ("symplectic", "time integration scheme: symplectic or verlet"),
     "diffusion": ("fourtakas", "density diffusion model"),
@@ -66,7 +67,8 @@ def build(p):
               fluid=Fluid(rho0=1000.0, nu=nu))
     s.set_periodic("x", 0.0, lx)
     s.add_fluid(Box((0, 0, 0), (lx, 0, hn)))
-    s.add_wall(Plane((0, 0, 0), (0, 0, 1), (0, 0, 0), (lx, 0, 0)), name="bed", model=p["wall"])
+    s.add_wall(Plane((0, 0, 0), (0, 0, 1), (0, 0, 0), (lx, 0, 0)), name="bed", model=p["wall"],
+               slip=p["slip"])
     s.domain = ((0, 0, -hn), (lx, 0, 3 * hn))
     s.velocity_scale = us
     s.length_scale = hn

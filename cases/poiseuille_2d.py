@@ -21,6 +21,7 @@ PARAMS = {
     "n_length": (10, "particles along the periodic length"),
     "t_visc": (1.0, "end time in units of L^2 / nu"),
     "wall": ("mdbc", "wall model: dbc or mdbc"),
+    "slip": ("noslip", "wall no-slip image: noslip (mirror) or noslip_quadratic"),
     "wall_layers": (0, "wall particle layers; 0 = enough to cover 2h"),
     "shifting": ("none", "shifting model"),
     "integrator": ("symplectic", "time integration scheme: symplectic or verlet"),
@@ -55,9 +56,9 @@ def build(p):
     s.add_fluid(Box((0, 0, 0), (lx, ly, L)))
     layers = p["wall_layers"] or None
     s.add_wall(Plane((0, 0, 0), (0, 0, 1), (0, 0, 0), (lx, ly, 0)), name="bottom",
-               model=p["wall"], layers=layers)
+               model=p["wall"], layers=layers, slip=p["slip"])
     s.add_wall(Plane((0, 0, L), (0, 0, -1), (0, 0, L), (lx, ly, L)), name="top",
-               model=p["wall"], layers=layers)
+               model=p["wall"], layers=layers, slip=p["slip"])
     s.velocity_scale = umax(p)
     s.length_scale = L
     s.shifting = p["shifting"]

@@ -52,6 +52,7 @@ PARAMS = {
     "shifting": ("none", "shifting model"),
     "viscosity": ("laminar_renormalised", "viscous operator: laminar_renormalised or laminar "
                                           "(Morris / Lo & Shao, the paper's)"),
+    "slip": ("noslip", "wall no-slip image: noslip (mirror) or noslip_quadratic"),
     "g": (9.81, "gravity (m/s^2)"),
     "frames": (10, "number of output frames"),
 }
@@ -101,9 +102,10 @@ def build(p):
     thick = (math.ceil(2.0 * s.h / dp) + 1) * dp
     fixed = round(p["fixed_bed"] * p["n_depth"]) * dp
     s.add_wall(Plane((0, 0, 0), (0, 0, 1), (fixed, 0, 0), (lbed, 0, 0)), name="belt",
-               surface_velocity=(-ub, 0, 0))
-    s.add_wall(Plane((0, 0, 0), (0, 0, 1), (0, 0, 0), (fixed, 0, 0)), name="fixed_bed")
-    s.add_wall(Box((-thick, 0, -thick), (0, 0, 4 * hn)), name="upstream")
+               surface_velocity=(-ub, 0, 0), slip=p["slip"])
+    s.add_wall(Plane((0, 0, 0), (0, 0, 1), (0, 0, 0), (fixed, 0, 0)), name="fixed_bed",
+               slip=p["slip"])
+    s.add_wall(Box((-thick, 0, -thick), (0, 0, 4 * hn)), name="upstream", slip=p["slip"])
     s.set_hydrostatic_normal_to((0, 0, 1))
     # the surge's own speeds set c0, not the drop along the (endless) slope
     s.velocity_scale = ub

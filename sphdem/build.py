@@ -22,6 +22,8 @@ DELTA = 0.01  # allowed relative density variation in Morris et al. (1997) c0 cr
 # default shifting coefficient A per model: Lind et al. (2012) 0.5 in dr = -A h^2/2 grad C;
 # Skillen et al. (2013) 2 in dr = -A h |u| dt grad C (the value DualSPHysics uses)
 SHIFT_A = {"lind": 0.5, "skillen": 2.0}
+# the state's per-particle `noslip` code of each slip model (walls/mdbc.py)
+SLIP_CODES = {"freeslip": 0, "noslip": 1, "noslip_quadratic": 2}
 # An impact jet climbs past the column's height: at L/dp = 100 the dam break's run-up on
 # the far wall threw a particle 2.3 column heights up; the automatic domain leaves 4
 SPLASH_HEADROOM = 4.0
@@ -113,7 +115,7 @@ def build(scene):
         wid.append(np.full(len(pts), i, dtype=np.int32))
         wkind.append(np.full(len(pts), WALL_MDBC if wall.model == "mdbc" else WALL_DBC,
                              dtype=np.int8))
-        wslip.append(np.full(len(pts), 1 if wall.slip == "noslip" else 0, dtype=np.uint8))
+        wslip.append(np.full(len(pts), SLIP_CODES[wall.slip], dtype=np.uint8))
     if wpos:
         wpos = np.concatenate(wpos)
         wnorm = np.concatenate(wnorm)
@@ -349,7 +351,7 @@ def _build_grains(scene, origin):
         out["body"].append(np.full(len(pos), i, np.int32))
         out["kind"].append(np.full(len(pos), WALL_MDBC if g.model == "mdbc" else WALL_DBC,
                                    np.int8))
-        out["slip"].append(np.full(len(pos), 1 if g.slip == "noslip" else 0, np.uint8))
+        out["slip"].append(np.full(len(pos), SLIP_CODES[g.slip], np.uint8))
     for k in ("pos", "normal", "offset", "normal_body", "body", "kind", "slip", "volume"):
         out[k] = np.concatenate(out[k])
     return out

@@ -111,6 +111,10 @@ REGISTRY = {
     "slip": {
         "noslip": Model("noslip", "v_b = 2 v_wall - v_ghost in the viscous term (mDBC)",
                         "English et al. 2022"),
+        "noslip_quadratic": Model("noslip_quadratic", "v_b = the quadratic along the wall "
+                                  "normal through v_wall at the surface with the ghost's "
+                                  "fitted value and gradient (no curvature kink at the wall)",
+                                  "English et al. 2022 (ghost fit); sphdem walls/mdbc.py"),
         "freeslip": Model("freeslip", "wall exerts no shear: ghost tangential velocity",
                           "English et al. 2022"),
     },

@@ -372,6 +372,11 @@ class Scene:
         models.check("motion", g.motion, f"{where} motion")
         models.check("wall", g.model, f"{where} model")
         models.check("slip", g.slip, f"{where} slip")
+        if g.slip == "noslip_quadratic":
+            # its fit is a quadratic in the distance to a flat surface, uniform along it
+            raise SceneError(f"{where} slip='noslip_quadratic': the quadratic image is "
+                             "checked on plane walls only (a grain's surface curves and "
+                             "its flow varies along it); use slip='noslip' for grains")
         if g.rotation not in ("free", "locked"):
             raise SceneError(f"{where} rotation={g.rotation!r}: 'free' or 'locked'")
         if g.material is not None:

@@ -104,3 +104,13 @@ def test_cli_reports_error(tmp_path, capsys):
     case = os.path.join(os.path.dirname(__file__), "..", "cases", "dambreak_2d.py")
     assert main(["run", case, "--set", "n_width=-4", "--out", str(tmp_path), "--quiet"]) == 2
     assert "dp=" in capsys.readouterr().err
+
+
+def test_quadratic_noslip_refused_on_grains():
+    """slip='noslip_quadratic' is checked on plane walls only: a grain asking for it is told
+    to use 'noslip'."""
+    from sphdem.bodies.shapes import Disk
+    s = tank_scene(fluid=Fluid(nu=1e-3))
+    s.add_grain(Disk(0.1), position=(0.5, 0, 0.7), density=1500.0, slip="noslip_quadratic")
+    with pytest.raises(SceneError, match="noslip_quadratic.*plane walls.*slip='noslip'"):
+        build(s)

@@ -13,8 +13,20 @@ fluid near the ghost rho_b = rho0. rho_b >= rho0 keeps walls repulsive only.
 The viscous velocity of b (`vel_visc`) is, with v_g the velocity at the ghost and v_wall
 the velocity of the wall's surface (its motion plus any sliding surface velocity: a
 conveyor belt slides while its particles stay in place):
-  no-slip:   2 v_wall - v_g
-  free-slip: tangential part of v_g plus the normal part of v_wall.
+  no-slip (`slip='noslip'`, code 1):   2 v_wall - v_g, the mirror image (English et al. 2022);
+  quadratic no-slip (`'noslip_quadratic'`, code 2): the quadratic along the normal that is
+      v_wall at the surface and has the ghost's fitted value and gradient, evaluated at b:
+      4 v_wall - (3 v_g - N . grad v_g), N = r_g - r_b = `normal[b]`. The mirror image is
+      odd about the surface, so a curved profile (u'' != 0, any channel flow) continues
+      with the opposite curvature into the wall and the laminar sum near the wall sees a
+      kink: its Laplacian is short within 2h of the wall, a slip of order u'' h^2 (the
+      surge's thin tip, where u'' ~ U_b / h^2). The curvature part of the image,
+      2 (v_wall - v_g) + N . grad v_g, is capped at |v_g - v_wall| per component so that
+      a poorly fitted gradient (a ghost at the free surface) cannot make the image wild;
+      where the fit falls back to Shepard the mirror image is used;
+  free-slip (code 0): tangential part of v_g plus the normal part of v_wall.
+For code 2 the fit record keeps 3 v_g - N . grad v_g (after the cap) in place of v_g, so
+the refresh between fits applies the same image.
 v_g comes from the same first-order corrected system as the density (METHOD.md asks for
 the Shepard value; Shepard is biased where the ghost's kernel support crosses the wall,
 which slowed the near-wall Poiseuille layer by 22 % at L/dp = 20), with the Shepard value
@@ -224,6 +236,24 @@ def _mdbc_one(b, dim, nsys, pos, vel, vel_visc, fit, fit_rate, i, t, rho, mass, 
     t20 = 0.0
     t21 = 0.0
     t22 = 0.0
+    # the quadratic image (code 2): weighted moments of s, the distance of neighbour j
+    # from the wall surface along the unit normal, and of s u, s^2 u
+    quad = noslip[b] == 2
+    half = 0.5 * math.sqrt(normal[b, 0] ** 2 + normal[b, 1] ** 2
+                           + (normal[b, 2] ** 2 if dim == 3 else 0.0))
+    e0 = 0.5 * normal[b, 0] / half
+    e1 = 0.5 * normal[b, 1] / half
+    e2 = 0.5 * normal[b, 2] / half if dim == 3 else 0.0
+    q1 = 0.0
+    q2 = 0.0
+    q3 = 0.0
+    q4 = 0.0
+    p10 = 0.0
+    p11 = 0.0
+    p12 = 0.0
+    p20 = 0.0
+    p21 = 0.0
+    p22 = 0.0
     for q in range(nr):
         # image shift of neighbours per column
         s0 = run_shift[q, 0]
@@ -283,7 +313,23 @@ def _mdbc_one(b, dim, nsys, pos, vel, vel_visc, fit, fit_rate, i, t, rho, mass, 
                 t20 += g0 * u2
                 t21 += g1 * u2
                 t22 += g2 * u2
+            if quad:
+                sj = d0 * e0 + d1 * e1 + d2 * e2 + half
+                ws = vw * sj
+                ws2 = ws * sj
+                q1 += ws
+                q2 += ws2
+                q3 += ws2 * sj
+                q4 += ws2 * sj * sj
+                p10 += ws * u0
+                p11 += ws * u1
+                p20 += ws2 * u0
+                p21 += ws2 * u1
+                if dim == 3:
+                    p12 += ws * vel[j, 2]
+                    p22 += ws2 * vel[j, 2]
     sum_vw = s_w
+    fitted = False      # the quadratic image's gradient was fitted
     m[0, 0] = s_w
     m[0, 1] = s_w0
     m[0, 2] = s_w1
@@ -339,11 +385,42 @@ def _mdbc_one(b, dim, nsys, pos, vel, vel_visc, fit, fit_rate, i, t, rho, mass, 
             vg1 = m[0, nsys + 2]
             if dim == 3:
                 vg2 = m[0, nsys + 3]
+    det_q = q2 * q4 - q3 * q3
+    if quad and sum_vw > 0.0 and det_q > 1e-9 * q2 * q4:
+        vg0 = _quadratic_record(q1, q2, q3, q4, det_q, p10, p20, half, vg0, v_wall[0])
+        vg1 = _quadratic_record(q1, q2, q3, q4, det_q, p11, p21, half, vg1, v_wall[1])
+        if dim == 3:
+            vg2 = _quadratic_record(q1, q2, q3, q4, det_q, p12, p22, half, vg2, v_wall[2])
+        fitted = True
+    if quad and not fitted:
+        # no gradient (Shepard or no fluid): the mirror image, 4 v_w - (2 v_w + v_g)
+        vg0 += 2.0 * v_wall[0]
+        vg1 += 2.0 * v_wall[1]
+        if dim == 3:
+            vg2 += 2.0 * v_wall[2]
     if rho_b < rho0:
         rho_b = rho0
     rho[b] = rho_b
     _record_fit(i, dim, fit, fit_rate, t, rho_b, vg0, vg1, vg2)
     _viscous_velocity(b, dim, vel_visc, normal, noslip, v_wall, vg0, vg1, vg2)
+
+
+@njit(cache=True, inline="always")
+def _quadratic_record(q1, q2, q3, q4, det, p1, p2, half, vg, vw):
+    """The fit record 4 v_w - u_b of one velocity component for the quadratic image u_b
+    (module docstring): u - v_w = alpha s + beta s^2 fitted to the ghost's neighbours by
+    least squares with the kernel weights V_j W_gj (moments q_k = sum w s^k, p_k =
+    sum w s^k u), evaluated at the wall particle, s = -half; its departure from the
+    mirror image 2 v_w - v_g capped at |v_g - v_w|."""
+    r1 = p1 - vw * q1
+    r2 = p2 - vw * q2
+    alpha = (r1 * q4 - r2 * q3) / det
+    beta = (q2 * r2 - q3 * r1) / det
+    u_b = vw - alpha * half + beta * half * half
+    mirror = 2.0 * vw - vg
+    cap = abs(vg - vw)
+    u_b = min(max(u_b, mirror - cap), mirror + cap)
+    return 4.0 * vw - u_b
 
 
 @njit(cache=True, inline="always")
@@ -380,10 +457,12 @@ def _viscous_velocity(b, dim, vel_visc, normal, noslip, v_wall, vg0, vg1, vg2):
     vw1 = v_wall[1]
     vw2 = v_wall[2] if dim == 3 else 0.0
     if noslip[b]:
-        vel_visc[b, 0] = 2.0 * vw0 - vg0
-        vel_visc[b, 1] = 2.0 * vw1 - vg1
+        # code 1: the mirror image; code 2: vg holds 3 v_g - N . grad v_g (quadratic)
+        k = 2.0 if noslip[b] == 1 else 4.0
+        vel_visc[b, 0] = k * vw0 - vg0
+        vel_visc[b, 1] = k * vw1 - vg1
         if dim == 3:
-            vel_visc[b, 2] = 2.0 * vw2 - vg2
+            vel_visc[b, 2] = k * vw2 - vg2
     else:
         n0 = normal[b, 0]
         n1 = normal[b, 1]
