@@ -12,28 +12,31 @@ from sphdem.run import Simulation
 N_DEPTH = 20
 
 
-def wall_images(slip, a, b, belt=0.0):
+def wall_images(slip, a, b, belt=0.0, dim=2):
     """vel_visc (x) of the active wall particles under a still film whose velocity is
     u = belt + a z + b z^2 over a flat wall sliding at `belt` (z normal to the wall), and
     that quadratic at the wall particles; (z_b, image, quadratic, stepper)."""
     hn, dp = 1.0, 1.0 / N_DEPTH
-    s = Scene(dim=2, dp=dp, gravity=(0, 0, -1.0), fluid=Fluid(rho0=1000.0, nu=1e-2))
+    ly = 12 * dp if dim == 3 else 0.0
+    s = Scene(dim=dim, dp=dp, gravity=(0, 0, -1.0), fluid=Fluid(rho0=1000.0, nu=1e-2))
     s.set_periodic("x", 0.0, 12 * dp)
-    s.add_fluid(Box((0, 0, 0), (12 * dp, 0, hn)))
-    s.add_wall(Plane((0, 0, 0), (0, 0, 1), (0, 0, 0), (12 * dp, 0, 0)), name="bed",
+    if dim == 3:
+        s.set_periodic("y", 0.0, ly)
+    s.add_fluid(Box((0, 0, 0), (12 * dp, ly, hn)))
+    s.add_wall(Plane((0, 0, 0), (0, 0, 1), (0, 0, 0), (12 * dp, ly, 0)), name="bed",
                slip=slip, surface_velocity=(belt, 0, 0))
-    s.domain = ((0, 0, -hn), (12 * dp, 0, 3 * hn))
+    s.domain = ((0, 0, -hn), (12 * dp, ly, 3 * hn))
     s.velocity_scale, s.length_scale, s.t_end, s.output_interval = 1.0, hn, 1.0, 1.0
     st = Simulation(s, progress=False).stepper
     st.sort()
     arr = st.state.arrays
     nf = st.n_fluid
-    z = arr["pos"][:nf, 1]
+    z = arr["pos"][:nf, dim - 1]
     arr["vel"][:nf, 0] = belt + a * z + b * z * z
-    arr["vel"][:nf, 1] = 0.0
+    arr["vel"][:nf, 1:] = 0.0
     st.rates(0.0)
     wall = st.active_mdbc[:st.n_active_mdbc]
-    zb = arr["pos"][wall, 1]
+    zb = arr["pos"][wall, dim - 1]
     return zb, arr["vel_visc"][wall, 0].copy(), belt + a * zb + b * zb * zb, st
 
 
@@ -47,6 +50,13 @@ def test_quadratic_image_is_exact_for_a_quadratic_shear_flow():
         np.testing.assert_allclose(image, exact, rtol=0, atol=1e-12)
         zb, mirror, exact, _ = wall_images("noslip", 1.0, -2.0, belt)
         np.testing.assert_allclose(mirror - exact, -2 * -2.0 * zb ** 2, rtol=0, atol=5e-3)
+
+
+def test_quadratic_image_is_exact_in_3d():
+    """The same flow over a 3D bed (periodic in x and y): exact to round-off too."""
+    zb, image, exact, _ = wall_images("noslip_quadratic", 1.0, -2.0, -0.3, dim=3)
+    assert zb.size > 0
+    np.testing.assert_allclose(image, exact, rtol=0, atol=1e-12)
 
 
 def test_quadratic_image_equals_the_mirror_for_a_linear_flow():
