@@ -44,3 +44,22 @@ def test_outputs_readable(case, run_case, tmp_path):
     assert mesh.points[:, 1].max() == 0.0     # 2D lives in the x-z plane
     walls = pv.read(os.path.join(out, "vtk", "walls_00000.vtp"))
     assert "normal" in walls.point_data
+
+
+def test_restart_after_the_case_gained_a_parameter(case, run_case, tmp_path):
+    """A checkpoint written before the case gained a parameter restarts with that
+    parameter's default (build sees it) and continues as the uninterrupted run."""
+    import types
+    db = case("dambreak_2d")
+    base = {"n_width": 12, "frames": 2, "T_end": 0.6}
+    full_dir, part_dir = str(tmp_path / "full"), str(tmp_path / "part")
+    _, full = run_case(db, base, out=full_dir)
+    run_case(db, dict(base, T_end=0.3, frames=1), out=part_dir)
+    seen = []
+    gained = types.ModuleType("dambreak_gained")
+    gained.__dict__.update({k: v for k, v in vars(db).items() if not k.startswith("__")})
+    gained.PARAMS = dict(db.PARAMS, new_option=("former", "a parameter added later"))
+    gained.build = lambda p: seen.append(p["new_option"]) or db.build(p)
+    _, resumed = run_case(gained, {"T_end": 0.6, "frames": 2}, out=part_dir, restart=part_dir)
+    assert seen == ["former"]
+    assert np.array_equal(full.stepper.state.by_pid("pos"), resumed.stepper.state.by_pid("pos"))

@@ -56,6 +56,9 @@ VARIANTS = {
     "n10_laminar": {"n_depth": 10, "viscosity": "laminar"},
     "n20_laminar": {"n_depth": 20, "viscosity": "laminar"},
     "n10_skillen": {"n_depth": 10, "shifting": "skillen", "viscosity": "laminar"},
+    # the quadratic no-slip image on the belt and walls (walls/mdbc.py)
+    "n10_quadratic": {"n_depth": 10, "slip": "noslip_quadratic"},
+    "n20_quadratic": {"n_depth": 20, "slip": "noslip_quadratic"},
 }
 
 
