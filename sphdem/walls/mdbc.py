@@ -14,19 +14,25 @@ The viscous velocity of b (`vel_visc`) is, with v_g the velocity at the ghost an
 the velocity of the wall's surface (its motion plus any sliding surface velocity: a
 conveyor belt slides while its particles stay in place):
   no-slip (`slip='noslip'`, code 1):   2 v_wall - v_g, the mirror image (English et al. 2022);
-  quadratic no-slip (`'noslip_quadratic'`, code 2): the quadratic along the normal that is
-      v_wall at the surface and has the ghost's fitted value and gradient, evaluated at b:
-      4 v_wall - (3 v_g - N . grad v_g), N = r_g - r_b = `normal[b]`. The mirror image is
-      odd about the surface, so a curved profile (u'' != 0, any channel flow) continues
+  quadratic no-slip (`'noslip_quadratic'`, code 2, plane walls): u - v_wall = alpha s +
+      beta s^2, s the distance from the wall surface along its normal, fitted by least
+      squares with the kernel weights V_j W_gj to the ghost's fluid neighbours (the same
+      gather), evaluated at b (s = -|N|/2, N = r_g - r_b = `normal[b]`). The mirror image
+      is odd about the surface, so a curved profile (u'' != 0, any channel flow) continues
       with the opposite curvature into the wall and the laminar sum near the wall sees a
-      kink: its Laplacian is short within 2h of the wall, a slip of order u'' h^2 (the
-      surge's thin tip, where u'' ~ U_b / h^2). The curvature part of the image,
-      2 (v_wall - v_g) + N . grad v_g, is capped at |v_g - v_wall| per component so that
-      a poorly fitted gradient (a ghost at the free surface) cannot make the image wild;
-      where the fit falls back to Shepard the mirror image is used;
+      kink: its Laplacian is short within 2h of the wall, a slip of order u'' h^2. The
+      fit reproduces any profile quadratic in s exactly, also where the ghost's support
+      is cut by the wall (a quadratic built from the ghost's fitted value and gradient
+      does not: the first layer's one-sided gradient is biased by the curvature itself).
+      Its departure from the mirror image is capped at |v_g - v_wall| per component, so a
+      fit from a few neighbours (a ghost at the free surface) cannot make the image wild;
+      where the fit is singular the mirror image is used;
   free-slip (code 0): tangential part of v_g plus the normal part of v_wall.
-For code 2 the fit record keeps 3 v_g - N . grad v_g (after the cap) in place of v_g, so
-the refresh between fits applies the same image.
+For code 2 the fit record keeps 4 v_wall - u_b in place of v_g, so the refresh between
+fits gives 4 v_wall' - (4 v_wall - u_b): the image's response to a change of the surface
+velocity between fits is taken as 4 dv_wall instead of refitted (the exact factor depends
+on the neighbours; the difference is of the order of the change over half a step, zero
+for belts and fixed walls).
 v_g comes from the same first-order corrected system as the density (METHOD.md asks for
 the Shepard value; Shepard is biased where the ghost's kernel support crosses the wall,
 which slowed the near-wall Poiseuille layer by 22 % at L/dp = 20), with the Shepard value
@@ -239,11 +245,16 @@ def _mdbc_one(b, dim, nsys, pos, vel, vel_visc, fit, fit_rate, i, t, rho, mass, 
     # the quadratic image (code 2): weighted moments of s, the distance of neighbour j
     # from the wall surface along the unit normal, and of s u, s^2 u
     quad = noslip[b] == 2
-    half = 0.5 * math.sqrt(normal[b, 0] ** 2 + normal[b, 1] ** 2
-                           + (normal[b, 2] ** 2 if dim == 3 else 0.0))
-    e0 = 0.5 * normal[b, 0] / half
-    e1 = 0.5 * normal[b, 1] / half
-    e2 = 0.5 * normal[b, 2] / half if dim == 3 else 0.0
+    half = 0.0
+    e0 = 0.0
+    e1 = 0.0
+    e2 = 0.0
+    if quad:
+        half = 0.5 * math.sqrt(normal[b, 0] ** 2 + normal[b, 1] ** 2
+                               + (normal[b, 2] ** 2 if dim == 3 else 0.0))
+        e0 = 0.5 * normal[b, 0] / half
+        e1 = 0.5 * normal[b, 1] / half
+        e2 = 0.5 * normal[b, 2] / half if dim == 3 else 0.0
     q1 = 0.0
     q2 = 0.0
     q3 = 0.0
@@ -329,7 +340,7 @@ def _mdbc_one(b, dim, nsys, pos, vel, vel_visc, fit, fit_rate, i, t, rho, mass, 
                     p12 += ws * vel[j, 2]
                     p22 += ws2 * vel[j, 2]
     sum_vw = s_w
-    fitted = False      # the quadratic image's gradient was fitted
+    fitted = False      # the quadratic image was fitted
     m[0, 0] = s_w
     m[0, 1] = s_w0
     m[0, 2] = s_w1
@@ -393,7 +404,7 @@ def _mdbc_one(b, dim, nsys, pos, vel, vel_visc, fit, fit_rate, i, t, rho, mass, 
             vg2 = _quadratic_record(q1, q2, q3, q4, det_q, p12, p22, half, vg2, v_wall[2])
         fitted = True
     if quad and not fitted:
-        # no gradient (Shepard or no fluid): the mirror image, 4 v_w - (2 v_w + v_g)
+        # a singular fit or no fluid: the mirror image, 4 v_w - (2 v_w + v_g)
         vg0 += 2.0 * v_wall[0]
         vg1 += 2.0 * v_wall[1]
         if dim == 3:
@@ -457,7 +468,7 @@ def _viscous_velocity(b, dim, vel_visc, normal, noslip, v_wall, vg0, vg1, vg2):
     vw1 = v_wall[1]
     vw2 = v_wall[2] if dim == 3 else 0.0
     if noslip[b]:
-        # code 1: the mirror image; code 2: vg holds 3 v_g - N . grad v_g (quadratic)
+        # code 1: the mirror image; code 2: vg holds the record 4 v_w - u_b (quadratic)
         k = 2.0 if noslip[b] == 1 else 4.0
         vel_visc[b, 0] = k * vw0 - vg0
         vel_visc[b, 1] = k * vw1 - vg1
