@@ -54,11 +54,11 @@ def apply_overrides(params_spec, sets, base=None):
     """`sets`: list of 'key=value' strings (or a dict). Unknown keys are an error. `base`
     (a restart's parameters) over the defaults: a parameter the case gained since the
     checkpoint takes its default (which keeps the former behaviour)."""
-    values = defaults(params_spec)
+    known = defaults(params_spec)
+    values = dict(known)
     if base is not None:
         values.update(base)
     items = sets.items() if isinstance(sets, dict) else [_split(s) for s in (sets or [])]
-    known = defaults(params_spec)
     for key, text in items:
         if key not in known:
             raise SceneError(f"--set {key}: unknown parameter; this case takes "
