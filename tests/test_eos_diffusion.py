@@ -48,7 +48,9 @@ def _ddt_rate(hydrostatic, theta):
     state = new_state(pos, np.zeros((N, 2)), rho, np.full(N, rho0 * dp * dp),
                       np.full(N, FLUID, np.int8), np.full(N, -1, np.int32), np.zeros((N, 2)),
                       np.zeros(N, np.uint8))
-    params = StepParams(dim=2, dp=dp, h=h, rho0=rho0, c0=c0, tait_b=b, gamma=gamma, nu=0.0,
+    # nu > 0 only selects the laminar kernel variant the rest of the suite compiles (it
+    # adds nothing to drho); the fluid is at rest
+    params = StepParams(dim=2, dp=dp, h=h, rho0=rho0, c0=c0, tait_b=b, gamma=gamma, nu=1e-6,
                         gravity=g, body_force=np.zeros(2), domain_lo=pos.min(0) - 3 * h,
                         domain_hi=pos.max(0) + 3 * h, periodic=np.array([False, False]),
                         delta_phi=0.1, hydrostatic_ddt=hydrostatic, ddt_gravity=g)

@@ -214,7 +214,8 @@ def _tank_with_grain(dp, density, z0, motion="free"):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("layout,expected", [("layered", 1.0), ("lattice", 1.0345)])
+@pytest.mark.parametrize("layout,expected", [
+    ("layered", 1.0), pytest.param("lattice", 1.0345, marks=pytest.mark.long)])
 def test_submerged_disk_buoyancy(layout, expected):
     """A fixed disk submerged in a tank at rest feels the weight of the fluid it displaces,
     rho(z) g A (rho(z): the fluid's density at its depth). With layered boundary particles
@@ -306,7 +307,7 @@ def test_neutral_disk_stays_put():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("n_radius", [5, 8])
+@pytest.mark.parametrize("n_radius", [5, pytest.param(8, marks=pytest.mark.long)])
 def test_free_disk_spins_in_shear(case, run_case, n_radius):
     """A free, neutrally buoyant disk at the centre of plane Couette flow spins at G/2
     (Stokes, unbounded). The belts at H = 16 a (2a/H = 0.125) no longer matter: at a/dp = 5

@@ -169,12 +169,15 @@ def brute_pairs(a, nf, p, lo, hi, periodic, active):
     return acc, drho, gradc, divr, amax2, tmax
 
 
+# Each kernel variant costs a minute of compilation on a cold cache, so all but the last
+# are variants other tests compile too (noted on the right); the last is the only 3D
+# shifting in the suite.
 VARIANTS = [
     # dim, periodic, wall kind, viscosity (nu, alpha), diffusion, shifting
-    (2, (True, False), WALL_MDBC, (1e-3, 0.0), "fourtakas", True),
-    (2, (False, False), WALL_DBC, (1e-3, 0.05), "molteni", False),
-    (2, (True, False), WALL_DBC, (0.0, 0.05), "none", True),
-    (3, (True, True, False), WALL_MDBC, (1e-3, 0.05), "fourtakas", False),
+    (2, (True, False), WALL_MDBC, (1e-3, 0.0), "fourtakas", True),    # test_conservation
+    (2, (False, False), WALL_DBC, (1e-3, 0.0), "molteni", False),     # test_eos_diffusion
+    (2, (True, False), WALL_DBC, (1e-3, 0.05), "none", False),        # test_failure_modes
+    (3, (True, True, False), WALL_MDBC, (1e-3, 0.0), "fourtakas", False),  # 3D Poiseuille
     (3, (False, True, False), WALL_DBC, (0.0, 0.05), "molteni", True),
 ]
 

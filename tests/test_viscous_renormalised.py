@@ -2,6 +2,7 @@
 scaled per particle by dim / div r is exact for quadratic fields on a lattice, which
 removes the 0.8 % lattice shortfall of the plain operator in the bulk (issue 7 target:
 Poiseuille and Couette within 0.5 % of u_max at L/dp = 40)."""
+import pytest
 
 
 def test_poiseuille_within_half_a_percent(case, run_case):
@@ -28,6 +29,7 @@ def test_couette_unchanged(case, run_case):
     assert s["linf_error_rel"] < 0.001
 
 
+@pytest.mark.long
 def test_poiseuille_re100_with_time_consistent_shifting(case, run_case):
     """Re = 100, L/dp = 20 was 7.4 % off and asymmetric without shifting: the particles
     disorder in the shear (no diffusion 18 %, Lind shifting 2.2 %, Skillen 1.5 %). With
