@@ -4,19 +4,25 @@ t ~ 0.26 s because one splashing particle exceeded 0.25 c0. Now the Mach excess 
 jet is a warning; the run must complete. Writes report/dambreak_impact.{md,json}.
 Resumable: an existing run folder is continued from its checkpoint.
 
-    python validation/dambreak_impact.py [--out runs/dambreak_n100] [--threads 2]
+    python validation/dambreak_impact.py [--out validation/runs/dambreak_n100] [--threads 2]
+
+A completed run's small files are kept in validation/archive/ (run_archive.py), so a later
+session rebuilds the section without rerunning it.
 """
 import argparse
 import json
 import os
 
-from common import case, table, write_section
+from common import ROOT, archive_run, case, restore_runs, table, write_section
 from sphdem.run import run_case
 
 SETS = {"n_width": 100, "T_end": 6.0, "frames": 6}
 
 
 def main(out, threads):
+    archived = os.path.abspath(out).startswith(os.path.join(ROOT, "validation", "runs"))
+    if archived:
+        restore_runs(out)
     restart = out if os.path.exists(os.path.join(out, "checkpoint.h5")) else None
     summary_path = os.path.join(out, "summary.json")
     if os.path.exists(summary_path) and json.load(open(summary_path)).get("t_end", 0) > 0.3:
@@ -24,6 +30,8 @@ def main(out, threads):
     else:
         s, _ = run_case(case("dambreak_2d"), {} if restart else SETS, out=out, restart=restart,
                         progress=False, threads=threads)
+    if archived and s.get("status") == "completed":
+        archive_run(out)
     m = s.get("mach", {})
     rows = [["status", s["status"]], ["t_end (s)", s["t_end"]], ["particles", s["n_particles"]],
             ["steps", s["n_steps"]], ["wall seconds", s["wall_seconds"]],
@@ -40,7 +48,7 @@ def main(out, threads):
 
 if __name__ == "__main__":
     ap = argparse.ArgumentParser()
-    ap.add_argument("--out", default="runs/dambreak_n100")
+    ap.add_argument("--out", default=os.path.join(ROOT, "validation", "runs", "dambreak_n100"))
     ap.add_argument("--threads", type=int, default=None)
     a = ap.parse_args()
     main(a.out, a.threads)
