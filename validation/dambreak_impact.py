@@ -14,13 +14,14 @@ import json
 import os
 
 from common import ROOT, archive_run, case, restore_runs, table, write_section
+from run_archive import run_relpath
 from sphdem.run import run_case
 
 SETS = {"n_width": 100, "T_end": 6.0, "frames": 6}
 
 
 def main(out, threads):
-    archived = os.path.abspath(out).startswith(os.path.join(ROOT, "validation", "runs"))
+    archived = run_relpath(out) is not None
     if archived:
         restore_runs(out)
     restart = out if os.path.exists(os.path.join(out, "checkpoint.h5")) else None

@@ -19,12 +19,18 @@ CARRIED = ("checkpoint.h5", "frames/*.h5", "frames.xdmf", "probes/*.csv", "run_i
 CARRY_LIMIT = 16_000_000       # bytes a carried file may have
 
 
+def run_relpath(run_dir):
+    """The path of `run_dir` relative to validation/runs/, None for a folder outside it."""
+    rel = os.path.relpath(os.path.abspath(run_dir), RUNS_ROOT)
+    return None if rel == os.pardir or rel.startswith(os.pardir + os.sep) else rel
+
+
 def archive_run(run_dir):
     """Copy the small files (ARCHIVED) of the completed run in `run_dir` under
     validation/runs/ to the same place under validation/archive/, where missing or older;
     returns the files copied."""
-    rel = os.path.relpath(run_dir, RUNS_ROOT)
-    if rel.startswith(os.pardir):
+    rel = run_relpath(run_dir)
+    if rel is None:
         raise ValueError(f"archive_run: {run_dir} is not under {RUNS_ROOT}; only "
                          "validation runs are archived")
     dest = os.path.join(ARCHIVE, rel)
@@ -34,7 +40,6 @@ def archive_run(run_dir):
             shutil.rmtree(stale)
         elif os.path.exists(stale):
             os.remove(stale)
-    copied = []
     return _copy(run_dir, dest, ARCHIVED, ARCHIVE_LIMIT)
 
 
@@ -62,8 +67,8 @@ def carry_run(run_dir):
         raise ValueError(f"carry_run: {run_dir} has completed; archive_run keeps it")
     if not os.path.exists(os.path.join(run_dir, "checkpoint.h5")):
         raise ValueError(f"carry_run: {run_dir} has no checkpoint.h5 to continue from")
-    rel = os.path.relpath(run_dir, RUNS_ROOT)
-    if rel.startswith(os.pardir):
+    rel = run_relpath(run_dir)
+    if rel is None:
         raise ValueError(f"carry_run: {run_dir} is not under {RUNS_ROOT}")
     return _copy(run_dir, os.path.join(ARCHIVE, rel), CARRIED, CARRY_LIMIT)
 
