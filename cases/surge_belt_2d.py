@@ -50,7 +50,7 @@ PARAMS = {
     "t_adv": (30.0, "end time in units of h_N / U_b"),
     "window": (0.2, "fraction of the run at its end for the final front velocity"),
     "shifting": ("none", "shifting model"),
-    "shifting_surface": ("surface", "particles shifting spares: surface or truncated"),
+    "shifting_surface": ("surface", "particles shifting spares: surface, truncated or band"),
     "viscosity": ("laminar_renormalised", "viscous operator: laminar_renormalised or laminar "
                                           "(Morris / Lo & Shao, the paper's)"),
     "slip": ("noslip", "wall no-slip image: noslip (mirror) or noslip_quadratic"),

@@ -18,6 +18,7 @@ import math
 from numba import njit, prange
 
 from .kinds import WALL_DBC
+from .neighbours import point_xyz, run_buffers, stencil_runs
 
 
 @njit(cache=True, parallel=True)
@@ -198,6 +199,40 @@ def apply_shifting_velocity(pos, vel, gradc, divr, coef, surface_div, max_shift,
                 for k in range(dim):
                     speed2 += vel[i, k] * vel[i, k]
                 _shift_particle(pos, gradc, i, coef * math.sqrt(speed2), max_shift)
+
+
+@njit(cache=True, parallel=True)
+def surface_band_div(pos, divr, surface_div, reach, st, fluid_start, bounds, band_div):
+    """band_div[i] = divr[i], or 0 where fluid particle i has a free-surface particle
+    (div r < surface_div) closer than `reach` (its kernel support): shifting then spares
+    the whole band under the surface, where truncated supports bias grad C outwards, and
+    acts only where the support holds no surface (the near-surface region of Sun et al.
+    2017, JCP 348:283, left unshifted rather than projected)."""
+    dim = pos.shape[1]
+    iz = dim - 1
+    reach2 = reach * reach
+    for c in prange(bounds.size - 1):
+        cell_lo, cell_hi, run_shift = run_buffers()
+        for i in range(bounds[c], bounds[c + 1]):
+            band_div[i] = divr[i]
+            if divr[i] < surface_div:
+                continue
+            x, y, z = point_xyz(pos[i], dim)
+            nr = stencil_runs(x, y, z, st, cell_lo, cell_hi, run_shift)
+            for r in range(nr):
+                found = False
+                for j in range(fluid_start[cell_lo[r]], fluid_start[cell_hi[r]]):
+                    if divr[j] >= surface_div:
+                        continue
+                    dx = x - pos[j, 0] - run_shift[r, 0]
+                    dz = z - pos[j, iz] - run_shift[r, 2]
+                    dy = (y - pos[j, 1] - run_shift[r, 1]) if dim == 3 else 0.0
+                    if dx * dx + dy * dy + dz * dz < reach2:
+                        found = True
+                        break
+                if found:
+                    band_div[i] = 0.0
+                    break
 
 
 @njit(cache=True, inline="always")

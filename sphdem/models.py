@@ -51,6 +51,11 @@ REGISTRY = {
                            "truncates (div r < 0.95 dim) is not shifted: shifting acts only "
                            "where the support is complete (a lattice under a free surface "
                            "stays at rest)", "sphdem (the surge on a belt, issue 10)"),
+        "band": Model("band", "surface particles and every particle whose support holds "
+                      "one (closer than 2h) are not shifted: the near-surface band of "
+                      "Sun et al. (2017), left unshifted rather than projected, so the "
+                      "outward bias of nearly complete supports cannot push fluid out",
+                      "Sun et al. 2017 JCP 348:283"),
     },
     "integrator": {
         "symplectic": Model("symplectic", "symplectic position Verlet, two force evaluations "

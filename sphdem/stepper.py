@@ -94,6 +94,7 @@ class StepParams:
     shift_model: str = "lind"   # "lind" (Lind et al. 2012) or "skillen" (Skillen et al. 2013)
     shift_surface_div: float = None  # div r below which shifting spares a particle;
     # None: the free surface's (SURFACE_DIV, the 'surface' treatment)
+    shift_band: float = 0.0     # > 0: also spare particles this close to a surface particle
     cfl: float = 0.2
     visc_lambda: float = 1.0
     dt_viscous: bool = True
@@ -173,6 +174,7 @@ class Stepper:
         self.drho = np.zeros(n)
         self.gradc = np.zeros((n, dim))
         self.divr = np.zeros(n)
+        self.band_div = np.zeros(n) if self.p.shift_band > 0 else None
         self.pos_n = np.zeros((n, dim))
         self.vel_n = np.zeros((n, dim))
         self.rho_n = np.zeros(n)
@@ -535,12 +537,17 @@ class Stepper:
         a = st.arrays
         p = self.p
         if p.shifting:
+            divr = self.divr
+            if self.band_div is not None:
+                ig.surface_band_div(a["pos"], divr, p.shift_surface_div, p.shift_band,
+                                    self.grid.stencil, self.fluid_start, fb, self.band_div)
+                divr = self.band_div
             if p.shift_model == "skillen":
-                ig.apply_shifting_velocity(a["pos"], a["vel"], self.gradc, self.divr,
+                ig.apply_shifting_velocity(a["pos"], a["vel"], self.gradc, divr,
                                            p.shift_a * p.h * dt, p.shift_surface_div,
                                            0.1 * p.dp, fb)
             else:
-                ig.apply_shifting(a["pos"], self.gradc, self.divr, 0.5 * p.shift_a * p.h * p.h,
+                ig.apply_shifting(a["pos"], self.gradc, divr, 0.5 * p.shift_a * p.h * p.h,
                                   p.shift_surface_div, 0.1 * p.dp, fb)
         if self.grid.periodic.any():
             last = st.n if self.solids_move else self.n_fluid

@@ -58,10 +58,11 @@ def test_dambreak_with_skillen_shifting(case, run_case):
             li["front_speed"][series]["sim"], rel=0.015)
 
 
-def _lattice_under_a_free_surface(surface, steps=20, n=10):
+def _lattice_under_a_free_surface(surface, steps=20, n=10, perturb=0.0):
     """A fluid lattice n dp deep at rest on an mDBC bed, periodic in x, no gravity: nothing
     but shifting can move it. Returns (the particles' height / dp at the start, their
-    vertical displacement / dp after `steps` steps of Lind shifting). The model switches
+    vertical displacement / dp after `steps` steps of Lind shifting), each particle moved
+    first by up to +/- `perturb` dp in each direction (seeded). The model switches
     are the dam break's (cases/dambreak_2d.py), whose kernel other tests compile."""
     dp = 1e-4
     lx = 10 * dp
@@ -81,6 +82,11 @@ def _lattice_under_a_free_surface(surface, steps=20, n=10):
         fl = a["kind"] == 0
         return a["pos"][fl][np.argsort(a["pid"][fl])]
 
+    if perturb:
+        a = sim.stepper.state.arrays
+        fl = a["kind"] == 0
+        rng = np.random.default_rng(7)
+        a["pos"][fl] += rng.uniform(-perturb * dp, perturb * dp, a["pos"][fl].shape)
     start = fluid_by_id()
     for _ in range(steps):
         sim.stepper.step()
@@ -102,3 +108,22 @@ def test_shifting_surface_treatments_on_a_lattice_at_rest():
     assert np.all(dz[np.isclose(z, top)] >= -1e-12)     # nothing sinks
     _, dz = _lattice_under_a_free_surface("truncated")
     assert np.abs(dz).max() < 1e-12
+
+
+def test_band_treatment_spares_the_surface_band_of_a_disordered_lattice():
+    """On a lattice perturbed by up to 0.1 dp, grad C is set by the disorder everywhere.
+    'truncated' spares the two top layers (supports the surface truncates) and shifts the
+    third, whose support is complete (measured: up to 0.10 dp in 20 steps; asserted
+    > 0.01 dp). 'band' also spares every particle whose support (2h = 2.83 dp) holds a
+    surface particle (div r < 1.5): the top three layers stay (asserted < 1e-12 dp) and
+    the bulk below is still shifted (measured up to 0.16 dp; asserted > 0.01 dp)."""
+    def largest_shift(surface):
+        z, dz = _lattice_under_a_free_surface(surface, perturb=0.1, n=14)
+        layer = np.rint(z.max() - z)           # 0 = the top layer
+        return lambda k: np.abs(dz[layer == k]).max()
+    truncated = largest_shift("truncated")
+    band = largest_shift("band")
+    assert max(truncated(0), truncated(1)) < 1e-12
+    assert truncated(2) > 0.01
+    assert max(band(0), band(1), band(2)) < 1e-12
+    assert band(3) > 0.01

@@ -82,6 +82,10 @@ VARIANTS = {
     "n10_lind_truncated": {"n_depth": 10, "shifting": "lind", "shifting_surface": "truncated"},
     "n10_skillen_truncated": {"n_depth": 10, "shifting": "skillen",
                               "shifting_surface": "truncated"},
+    # sparing the band within a support of the surface, where truncated supports bias the
+    # shift outwards
+    "n10_skillen_band": {"n_depth": 10, "shifting": "skillen", "shifting_surface": "band"},
+    "n10_lind_band": {"n_depth": 10, "shifting": "lind", "shifting_surface": "band"},
 }
 
 
