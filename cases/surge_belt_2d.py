@@ -51,6 +51,8 @@ PARAMS = {
     "window": (0.2, "fraction of the run at its end for the final front velocity"),
     "shifting": ("none", "shifting model"),
     "shifting_surface": ("surface", "particles shifting spares: surface, truncated or band"),
+    "shifting_continuity": ("none", "whether the shift counts in the density: none or "
+                            "divergence"),
     "viscosity": ("laminar_renormalised", "viscous operator: laminar_renormalised or laminar "
                                           "(Morris / Lo & Shao, the paper's)"),
     "slip": ("noslip", "wall no-slip image: noslip (mirror) or noslip_quadratic"),
@@ -116,6 +118,7 @@ def build(p):
     s.domain = ((-thick - dp, 0, -thick - dp), (lbed, 0, 5 * hn))
     s.shifting = p["shifting"]
     s.shifting_surface = p["shifting_surface"]
+    s.shifting_continuity = p["shifting_continuity"]
     s.viscosity = p["viscosity"]
     s.t_end = p["t_adv"] * hn / ub
     s.output_interval = s.t_end / p["frames"]

@@ -236,6 +236,7 @@ def build(scene):
         shifting=scene.shifting != "none", shift_model=scene.shifting,
         shift_surface_div=0.95 * dim if scene.shifting_surface == "truncated" else None,
         shift_band=2.0 * h if scene.shifting_surface == "band" else 0.0,
+        shift_density=scene.shifting_continuity == "divergence",
         shift_a=scene.shift_a if scene.shift_a is not None else SHIFT_A.get(scene.shifting, 0.0),
         cfl=scene.cfl,
         integrator=scene.integrator, verlet_euler_every=scene.verlet_euler_every,

@@ -17,6 +17,7 @@ import math
 
 from numba import njit, prange
 
+from .kernels import wendland_alpha, wendland_f
 from .kinds import WALL_DBC
 from .neighbours import point_xyz, run_buffers, stencil_runs
 
@@ -199,6 +200,75 @@ def apply_shifting_velocity(pos, vel, gradc, divr, coef, surface_div, max_shift,
                 for k in range(dim):
                     speed2 += vel[i, k] * vel[i, k]
                 _shift_particle(pos, gradc, i, coef * math.sqrt(speed2), max_shift)
+
+
+@njit(cache=True, parallel=True)
+def shift_vectors(vel, gradc, divr, coef, by_speed, surface_div, max_shift, bounds, shift):
+    """shift[i] = the displacement `apply_shifting` (by_speed False: -coef grad C) or
+    `apply_shifting_velocity` (by_speed True: -coef |u| grad C) would give fluid particle
+    i, capped the same way; 0 where divr[i] < surface_div. Moves nothing."""
+    dim = shift.shape[1]
+    for c in prange(bounds.size - 1):
+        for i in range(bounds[c], bounds[c + 1]):
+            scale = 0.0
+            if divr[i] >= surface_div:
+                scale = coef
+                if by_speed:
+                    speed2 = 0.0
+                    for k in range(dim):
+                        speed2 += vel[i, k] * vel[i, k]
+                    scale *= math.sqrt(speed2)
+            for k in range(dim):
+                d = -scale * gradc[i, k]
+                shift[i, k] = min(max(d, -max_shift), max_shift)
+
+
+@njit(cache=True, parallel=True)
+def shift_with_density(pos, rho, rho_prev, mass, inv_rho, shift, h, n_fluid, st, fluid_start,
+                       solid_start, bounds):
+    """Moves fluid particle i by shift[i] and counts the move in its density, as if the
+    shift were part of its velocity in the continuity equation: rho_i *= 1 - div(dr)_i,
+    div(dr)_i = sum_j V_j (dr_j - dr_i) . grad_i W_ij over fluid and solid neighbours
+    (solids are not shifted). The particles keep their mass, so the density follows their
+    spacing and the fluid's volume sum m / rho stays that of its particles: a shift that
+    crowds particles raises their pressure instead of adding volume no flux carried (the
+    -rho div(du) term of the consistent shifting of Sun et al. 2019, CMAME 348:912, without
+    its mass-flux term). rho_prev (the Verlet scheme's second level) is scaled alike."""
+    dim = pos.shape[1]
+    iz = dim - 1
+    alpha = wendland_alpha(h, dim)
+    cut2 = 4.0 * h * h
+    for c in prange(bounds.size - 1):
+        cell_lo, cell_hi, run_shift = run_buffers()
+        for i in range(bounds[c], bounds[c + 1]):
+            x, y, z = point_xyz(pos[i], dim)
+            sxi, syi, szi = point_xyz(shift[i], dim)
+            div = 0.0
+            nr = stencil_runs(x, y, z, st, cell_lo, cell_hi, run_shift)
+            for r in range(nr):
+                for part in range(2):
+                    table = fluid_start if part == 0 else solid_start
+                    for j in range(table[cell_lo[r]], table[cell_hi[r]]):
+                        dx = x - pos[j, 0] - run_shift[r, 0]
+                        dz = z - pos[j, iz] - run_shift[r, 2]
+                        dy = (y - pos[j, 1] - run_shift[r, 1]) if dim == 3 else 0.0
+                        r2 = dx * dx + dy * dy + dz * dz
+                        if r2 >= cut2 or j == i:
+                            continue
+                        f = wendland_f(math.sqrt(r2), h, alpha) * mass[j] * inv_rho[j]
+                        if j < n_fluid:
+                            sxj, syj, szj = point_xyz(shift[j], dim)
+                        else:
+                            sxj, syj, szj = 0.0, 0.0, 0.0
+                        div += f * ((sxj - sxi) * dx + (syj - syi) * dy + (szj - szi) * dz)
+            factor = 1.0 - div
+            rho[i] *= factor
+            if rho_prev.shape[0] > 0:
+                rho_prev[i] *= factor
+    # positions move after every density is set: the sums above read them
+    for i in prange(bounds[0], bounds[-1]):
+        for k in range(dim):
+            pos[i, k] += shift[i, k]
 
 
 @njit(cache=True, parallel=True)

@@ -57,6 +57,15 @@ REGISTRY = {
                       "outward bias of nearly complete supports cannot push fluid out",
                       "Sun et al. 2017 JCP 348:283"),
     },
+    "shifting_continuity": {
+        "none": Model("none", "a shift moves particles and leaves their density: the fluid's "
+                      "volume sum m / rho no longer follows the particles' spacing, and a "
+                      "steady flow that is shifted for long gains volume", "-"),
+        "divergence": Model("divergence", "the shift counts in the continuity equation: "
+                            "rho_i *= 1 - div(dr)_i, so the density follows the particles' "
+                            "spacing and crowding raises pressure instead of adding volume",
+                            "Sun et al. 2019 CMAME 348:912 (their -rho div du term)"),
+    },
     "integrator": {
         "symplectic": Model("symplectic", "symplectic position Verlet, two force evaluations "
                             "per step (the paper's scheme)",
@@ -135,7 +144,8 @@ REGISTRY = {
 }
 
 DEFAULTS = {"viscosity": "laminar", "diffusion": "fourtakas", "shifting": "none",
-            "shifting_surface": "surface", "integrator": "symplectic", "mdbc_refit": "step",
+            "shifting_surface": "surface", "shifting_continuity": "none",
+            "integrator": "symplectic", "mdbc_refit": "step",
             "wall": "mdbc", "slip": "noslip", "motion": "free", "contacts": "hertz_mindlin",
             "rolling_resistance": "none", "grain_layout": "layered"}
 

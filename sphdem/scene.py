@@ -154,6 +154,8 @@ class Scene:
         self.diffusion = models.DEFAULTS["diffusion"]
         self.shifting = models.DEFAULTS["shifting"]
         self.shifting_surface = models.DEFAULTS["shifting_surface"]   # which particles it spares
+        # whether the shift counts in the density
+        self.shifting_continuity = models.DEFAULTS["shifting_continuity"]
         self.integrator = models.DEFAULTS["integrator"]
         self.verlet_euler_every = 40    # Verlet: an Euler step every this many steps
         self.mdbc_refit = models.DEFAULTS["mdbc_refit"]   # mDBC fit per step or per stage
@@ -436,6 +438,7 @@ class Scene:
         models.check("diffusion", self.diffusion, "diffusion")
         models.check("shifting", self.shifting, "shifting")
         models.check("shifting_surface", self.shifting_surface, "shifting_surface")
+        models.check("shifting_continuity", self.shifting_continuity, "shifting_continuity")
         models.check("integrator", self.integrator, "integrator")
         models.check("mdbc_refit", self.mdbc_refit, "mdbc_refit")
         if not (isinstance(self.verlet_euler_every, int) and self.verlet_euler_every >= 1):

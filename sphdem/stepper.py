@@ -95,6 +95,7 @@ class StepParams:
     shift_surface_div: float = None  # div r below which shifting spares a particle;
     # None: the free surface's (SURFACE_DIV, the 'surface' treatment)
     shift_band: float = 0.0     # > 0: also spare particles this close to a surface particle
+    shift_density: bool = False  # count the shift in the density (shifting_continuity)
     cfl: float = 0.2
     visc_lambda: float = 1.0
     dt_viscous: bool = True
@@ -175,6 +176,8 @@ class Stepper:
         self.gradc = np.zeros((n, dim))
         self.divr = np.zeros(n)
         self.band_div = np.zeros(n) if self.p.shift_band > 0 else None
+        self.shift = np.zeros((n, dim)) if self.p.shift_density else None
+        self._no_rows = np.zeros(0)
         self.pos_n = np.zeros((n, dim))
         self.vel_n = np.zeros((n, dim))
         self.rho_n = np.zeros(n)
@@ -542,7 +545,16 @@ class Stepper:
                 ig.surface_band_div(a["pos"], divr, p.shift_surface_div, p.shift_band,
                                     self.grid.stencil, self.fluid_start, fb, self.band_div)
                 divr = self.band_div
-            if p.shift_model == "skillen":
+            if self.shift is not None:
+                skillen = p.shift_model == "skillen"
+                coef = p.shift_a * p.h * dt if skillen else 0.5 * p.shift_a * p.h * p.h
+                ig.shift_vectors(a["vel"], self.gradc, divr, coef, skillen,
+                                 p.shift_surface_div, 0.1 * p.dp, fb, self.shift)
+                ig.shift_with_density(a["pos"], a["rho"], a.get("rho_prev", self._no_rows),
+                                      a["mass"], self.inv_rho, self.shift, p.h, self.n_fluid,
+                                      self.grid.stencil, self.fluid_start, self.solid_start,
+                                      fb)
+            elif p.shift_model == "skillen":
                 ig.apply_shifting_velocity(a["pos"], a["vel"], self.gradc, divr,
                                            p.shift_a * p.h * dt, p.shift_surface_div,
                                            0.1 * p.dp, fb)

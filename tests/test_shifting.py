@@ -127,3 +127,58 @@ def test_band_treatment_spares_the_surface_band_of_a_disordered_lattice():
     assert truncated(2) > 0.01
     assert max(band(0), band(1), band(2)) < 1e-12
     assert band(3) > 0.01
+
+
+def test_shift_counted_in_the_density_follows_the_particles_spacing(perturb=0.05, steps=5):
+    """`shifting_continuity = 'divergence'`: a shift changes the density by -rho div(dr),
+    so the density follows what the particles' spacing says. On a fully periodic box
+    perturbed by up to 0.05 dp (no surface, no walls, no gravity), 5 steps of Lind
+    shifting change the summation density sum_j m_j W_ij by about 1 %; the continuity
+    density must follow it particle by particle (measured: slope 1.11, correlation 0.998;
+    asserted slope 1 within 0.2 and correlation > 0.95). With 'none' the continuity
+    density does not move at all (asserted < 1e-12): the shift rearranges the particles
+    and no density records it."""
+    from scipy.spatial import cKDTree
+    from sphdem.kernels import wendland_alpha, wendland_w
+
+    dp, n = 1e-3, 16
+    changes = {}
+    for mode in ("none", "divergence"):
+        s = Scene(dim=2, dp=dp, gravity=(0, 0, 0), fluid=Fluid(rho0=1000.0, nu=1e-6))
+        s.set_periodic("x", 0.0, n * dp)
+        s.set_periodic("z", 0.0, n * dp)
+        s.add_fluid(Box((0, 0, 0), (n * dp, 0, n * dp)))
+        s.viscosity = "laminar+artificial"
+        s.shifting = "lind"
+        s.shifting_continuity = mode
+        s.velocity_scale = 1e-3
+        s.length_scale = n * dp
+        sim = Simulation(s, progress=False)
+        st = sim.stepper
+        a = st.state.arrays
+        rng = np.random.default_rng(3)
+        a["pos"] += rng.uniform(-perturb * dp, perturb * dp, a["pos"].shape)
+        box = np.array([n * dp, n * dp])
+
+        def by_id():
+            order = np.argsort(a["pid"])
+            p = np.mod(a["pos"][order], box)
+            tree = cKDTree(p, boxsize=box)
+            h = st.p.h
+            pairs = tree.sparse_distance_matrix(tree, 2 * h, output_type="coo_matrix")
+            w = np.array([wendland_w(r, h, wendland_alpha(h, 2)) for r in pairs.data])
+            summed = np.bincount(pairs.row, w * a["mass"][order][pairs.col], len(p))
+            summed += a["mass"][order] * wendland_w(0.0, h, wendland_alpha(h, 2))
+            return summed, a["rho"][order].copy()
+
+        sum0, rho0 = by_id()
+        for _ in range(steps):
+            st.step()
+        sum1, rho1 = by_id()
+        changes[mode] = (sum1 / sum0 - 1, rho1 / rho0 - 1)
+    assert np.abs(changes["none"][1]).max() < 1e-12
+    d_sum, d_rho = changes["divergence"]
+    assert np.std(d_sum) > 1e-3                    # the shift did rearrange the box
+    slope = np.sum(d_sum * d_rho) / np.sum(d_sum * d_sum)
+    assert abs(slope - 1) < 0.2
+    assert np.corrcoef(d_sum, d_rho)[0, 1] > 0.95
