@@ -51,8 +51,8 @@ PARAMS = {
     "window": (0.2, "fraction of the run at its end for the final front velocity"),
     "shifting": ("none", "shifting model"),
     "shifting_surface": ("surface", "particles shifting spares: surface, truncated or band"),
-    "shifting_continuity": ("none", "whether the shift counts in the density: none or "
-                            "divergence"),
+    "shifting_continuity": ("none", "whether the shift counts in the density: none, "
+                            "divergence or divergence_taylor (and the velocity)"),
     "viscosity": ("laminar_renormalised", "viscous operator: laminar_renormalised or laminar "
                                           "(Morris / Lo & Shao, the paper's)"),
     "slip": ("noslip", "wall no-slip image: noslip (mirror) or noslip_quadratic"),

@@ -224,16 +224,19 @@ def shift_vectors(vel, gradc, divr, coef, by_speed, surface_div, max_shift, boun
 
 
 @njit(cache=True, parallel=True)
-def shift_with_density(pos, rho, rho_prev, mass, inv_rho, shift, h, n_fluid, st, fluid_start,
-                       solid_start, bounds):
+def shift_with_density(pos, vel, vel_visc, rho, rho_prev, mass, inv_rho, shift, h, n_fluid,
+                       taylor, st, fluid_start, solid_start, bounds, dvel):
     """Moves fluid particle i by shift[i] and counts the move in its density, as if the
     shift were part of its velocity in the continuity equation: rho_i *= 1 - div(dr)_i,
     div(dr)_i = sum_j V_j (dr_j - dr_i) . grad_i W_ij over fluid and solid neighbours
     (solids are not shifted). The particles keep their mass, so the density follows their
-    spacing and the fluid's volume sum m / rho stays that of its particles: a shift that
-    crowds particles raises their pressure instead of adding volume no flux carried (the
-    -rho div(du) term of the consistent shifting of Sun et al. 2019, CMAME 348:912, without
-    its mass-flux term). rho_prev (the Verlet scheme's second level) is scaled alike."""
+    spacing: a shift that crowds particles raises their pressure instead of adding volume
+    no flux carried (the -rho div(du) term of the consistent shifting of Sun et al. 2019,
+    CMAME 348:912, without its mass-flux term). rho_prev (the Verlet scheme's second
+    level) is scaled alike. With `taylor`, the velocity is also carried to the new
+    position, u_i += dr_i . grad u_i with grad u_i = sum_j V_j (u_j - u_i) grad_i W_ij
+    (Lind et al. 2012's correction; solids count with vel_visc, their no-slip image), so
+    a shift across a shear layer does not move momentum with it. dvel is scratch."""
     dim = pos.shape[1]
     iz = dim - 1
     alpha = wendland_alpha(h, dim)
@@ -243,7 +246,9 @@ def shift_with_density(pos, rho, rho_prev, mass, inv_rho, shift, h, n_fluid, st,
         for i in range(bounds[c], bounds[c + 1]):
             x, y, z = point_xyz(pos[i], dim)
             sxi, syi, szi = point_xyz(shift[i], dim)
+            uxi, uyi, uzi = point_xyz(vel[i], dim)
             div = 0.0
+            gxx = gxy = gxz = gyx = gyy = gyz = gzx = gzy = gzz = 0.0
             nr = stencil_runs(x, y, z, st, cell_lo, cell_hi, run_shift)
             for r in range(nr):
                 for part in range(2):
@@ -258,17 +263,37 @@ def shift_with_density(pos, rho, rho_prev, mass, inv_rho, shift, h, n_fluid, st,
                         f = wendland_f(math.sqrt(r2), h, alpha) * mass[j] * inv_rho[j]
                         if j < n_fluid:
                             sxj, syj, szj = point_xyz(shift[j], dim)
+                            uxj, uyj, uzj = point_xyz(vel[j], dim)
                         else:
                             sxj, syj, szj = 0.0, 0.0, 0.0
+                            uxj, uyj, uzj = point_xyz(vel_visc[j], dim)
                         div += f * ((sxj - sxi) * dx + (syj - syi) * dy + (szj - szi) * dz)
+                        if taylor:
+                            # g_ab = d u_a / d x_b
+                            gxx += f * (uxj - uxi) * dx
+                            gxy += f * (uxj - uxi) * dy
+                            gxz += f * (uxj - uxi) * dz
+                            gyx += f * (uyj - uyi) * dx
+                            gyy += f * (uyj - uyi) * dy
+                            gyz += f * (uyj - uyi) * dz
+                            gzx += f * (uzj - uzi) * dx
+                            gzy += f * (uzj - uzi) * dy
+                            gzz += f * (uzj - uzi) * dz
             factor = 1.0 - div
             rho[i] *= factor
             if rho_prev.shape[0] > 0:
                 rho_prev[i] *= factor
-    # positions move after every density is set: the sums above read them
+            if taylor:
+                dvel[i, 0] = gxx * sxi + gxy * syi + gxz * szi
+                dvel[i, iz] = gzx * sxi + gzy * syi + gzz * szi
+                if dim == 3:
+                    dvel[i, 1] = gyx * sxi + gyy * syi + gyz * szi
+    # positions and velocities move after every sum is taken: the sums above read them
     for i in prange(bounds[0], bounds[-1]):
         for k in range(dim):
             pos[i, k] += shift[i, k]
+            if taylor:
+                vel[i, k] += dvel[i, k]
 
 
 @njit(cache=True, parallel=True)

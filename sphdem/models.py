@@ -65,6 +65,10 @@ REGISTRY = {
                             "rho_i *= 1 - div(dr)_i, so the density follows the particles' "
                             "spacing and crowding raises pressure instead of adding volume",
                             "Sun et al. 2019 CMAME 348:912 (their -rho div du term)"),
+        "divergence_taylor": Model("divergence_taylor", "as divergence, and the velocity is "
+                                   "carried to the shifted position, u_i += dr_i . grad u_i, "
+                                   "so a shift across a shear layer moves no momentum",
+                                   "Sun et al. 2019; Lind et al. 2012 JCP 231:1499"),
     },
     "integrator": {
         "symplectic": Model("symplectic", "symplectic position Verlet, two force evaluations "

@@ -96,6 +96,7 @@ class StepParams:
     # None: the free surface's (SURFACE_DIV, the 'surface' treatment)
     shift_band: float = 0.0     # > 0: also spare particles this close to a surface particle
     shift_density: bool = False  # count the shift in the density (shifting_continuity)
+    shift_taylor: bool = False   # and carry the velocity to the shifted position
     cfl: float = 0.2
     visc_lambda: float = 1.0
     dt_viscous: bool = True
@@ -176,7 +177,9 @@ class Stepper:
         self.gradc = np.zeros((n, dim))
         self.divr = np.zeros(n)
         self.band_div = np.zeros(n) if self.p.shift_band > 0 else None
+        self._no_rows2 = np.zeros((0, dim))
         self.shift = np.zeros((n, dim)) if self.p.shift_density else None
+        self.shift_dvel = np.zeros((n, dim)) if self.p.shift_taylor else self._no_rows2
         self._no_rows = np.zeros(0)
         self.pos_n = np.zeros((n, dim))
         self.vel_n = np.zeros((n, dim))
@@ -550,10 +553,11 @@ class Stepper:
                 coef = p.shift_a * p.h * dt if skillen else 0.5 * p.shift_a * p.h * p.h
                 ig.shift_vectors(a["vel"], self.gradc, divr, coef, skillen,
                                  p.shift_surface_div, 0.1 * p.dp, fb, self.shift)
-                ig.shift_with_density(a["pos"], a["rho"], a.get("rho_prev", self._no_rows),
-                                      a["mass"], self.inv_rho, self.shift, p.h, self.n_fluid,
-                                      self.grid.stencil, self.fluid_start, self.solid_start,
-                                      fb)
+                ig.shift_with_density(a["pos"], a["vel"], a["vel_visc"], a["rho"],
+                                      a.get("rho_prev", self._no_rows), a["mass"],
+                                      self.inv_rho, self.shift, p.h, self.n_fluid,
+                                      p.shift_taylor, self.grid.stencil, self.fluid_start,
+                                      self.solid_start, fb, self.shift_dvel)
             elif p.shift_model == "skillen":
                 ig.apply_shifting_velocity(a["pos"], a["vel"], self.gradc, divr,
                                            p.shift_a * p.h * dt, p.shift_surface_div,

@@ -87,6 +87,7 @@ def _lattice_under_a_free_surface(surface, steps=20, n=10, perturb=0.0):
         fl = a["kind"] == 0
         rng = np.random.default_rng(7)
         a["pos"][fl] += rng.uniform(-perturb * dp, perturb * dp, a["pos"][fl].shape)
+        sim.stepper.rates_fresh = False     # the rates of the unperturbed lattice are stale
     start = fluid_by_id()
     for _ in range(steps):
         sim.stepper.step()
@@ -158,9 +159,11 @@ def test_shift_counted_in_the_density_follows_the_particles_spacing(perturb=0.05
         a = st.state.arrays
         rng = np.random.default_rng(3)
         a["pos"] += rng.uniform(-perturb * dp, perturb * dp, a["pos"].shape)
+        st.rates_fresh = False          # the rates of the unperturbed lattice are stale
         box = np.array([n * dp, n * dp])
 
         def by_id():
+            a = st.state.arrays             # the sort swaps the arrays each step
             order = np.argsort(a["pid"])
             p = np.mod(a["pos"][order], box)
             tree = cKDTree(p, boxsize=box)
@@ -182,3 +185,42 @@ def test_shift_counted_in_the_density_follows_the_particles_spacing(perturb=0.05
     slope = np.sum(d_sum * d_rho) / np.sum(d_sum * d_sum)
     assert abs(slope - 1) < 0.2
     assert np.corrcoef(d_sum, d_rho)[0, 1] > 0.95
+
+
+def test_taylor_correction_carries_the_velocity_with_the_shift():
+    """`shifting_continuity = 'divergence_taylor'` also sets u_i += dr_i . grad u_i, so a
+    particle shifted across a shear layer takes the velocity of where it lands. A periodic
+    box perturbed by up to 0.1 dp carrying u_x = U sin(2 pi z / L), one step (before the
+    density the shift changed acts on the pressure); the rms departure of u_x from
+    U sin(2 pi z / L) at each particle's new z, in U: without shifting it is the step's
+    own viscous change on the perturbed particles (measured 2.94e-3); Lind shifting with
+    'divergence' (no velocity correction) adds dr . grad u (measured 6.62e-3; asserted
+    > 1.5 x the unshifted); with the correction it is back to the unshifted one
+    (measured 2.97e-3; asserted within 5 % of it)."""
+    dp, n, speed = 1e-3, 16, 1e-3
+    length = n * dp
+    misfit = {}
+    for shifting, mode in (("none", "none"), ("lind", "divergence"),
+                           ("lind", "divergence_taylor")):
+        s = Scene(dim=2, dp=dp, gravity=(0, 0, 0), fluid=Fluid(rho0=1000.0, nu=1e-6))
+        s.set_periodic("x", 0.0, length)
+        s.set_periodic("z", 0.0, length)
+        s.add_fluid(Box((0, 0, 0), (length, 0, length)))
+        s.viscosity = "laminar"
+        s.shifting = shifting
+        s.shifting_continuity = mode
+        s.velocity_scale = speed
+        s.length_scale = length
+        sim = Simulation(s, progress=False)
+        a = sim.stepper.state.arrays
+        rng = np.random.default_rng(5)
+        a["pos"] += rng.uniform(-0.1 * dp, 0.1 * dp, a["pos"].shape)
+        a["vel"][:, 0] = speed * np.sin(2 * np.pi * a["pos"][:, 1] / length)
+        a["vel"][:, 1] = 0.0
+        sim.stepper.rates_fresh = False     # the rates of the unperturbed lattice are stale
+        sim.stepper.step()
+        a = sim.stepper.state.arrays        # the sort swapped the arrays
+        field = speed * np.sin(2 * np.pi * a["pos"][:, 1] / length)
+        misfit[mode] = np.sqrt(np.mean((a["vel"][:, 0] - field) ** 2)) / speed
+    assert misfit["divergence"] > 1.5 * misfit["none"]
+    assert misfit["divergence_taylor"] == pytest.approx(misfit["none"], rel=0.05)

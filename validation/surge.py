@@ -94,6 +94,13 @@ VARIANTS = {
     "n10_lind_truncated_div": {"n_depth": 10, "shifting": "lind",
                                "shifting_surface": "truncated",
                                "shifting_continuity": "divergence"},
+    # and the velocity carried to the shifted position (u += dr . grad u)
+    "n10_lind_truncated_taylor": {"n_depth": 10, "shifting": "lind",
+                                  "shifting_surface": "truncated",
+                                  "shifting_continuity": "divergence_taylor"},
+    "n20_lind_truncated_taylor": {"n_depth": 20, "shifting": "lind",
+                                  "shifting_surface": "truncated",
+                                  "shifting_continuity": "divergence_taylor"},
 }
 
 
@@ -174,7 +181,35 @@ def record(s):
         with open(path, "w") as f:
             json.dump(rec, f)
         archive_run(s["dir"])
+    if "volume" not in rec and frames:
+        rec["volume"] = volume_series(s, frames)
+        with open(path, "w") as f:
+            json.dump(rec, f)
+        archive_run(s["dir"])
     return rec
+
+
+def volume_series(s, paths):
+    """Frame by frame: the time (h_N / U_b), the fluid's geometric area (columns of dp,
+    each as deep as its highest particle + dp/2) and its volume sum m / rho, both / h_N^2.
+    Particles that move with the flow keep the two together (the continuity equation
+    follows their spacing); a shift that the density does not record parts them."""
+    hn, ub, dp = s["h_N"], s["U_b"], s["h_N"] / s["params"]["n_depth"]
+    out = []
+    for path in paths:
+        with h5py.File(path) as f:
+            fl = f["kind"][:] == 0
+            x, z = f["pos"][fl, 0], f["pos"][fl, 1]
+            nominal = float(np.sum(f.attrs["rho0"] * dp * dp / f["rho"][fl]))
+            t = float(f.attrs["time"])
+        col = np.floor(x / dp).astype(int)
+        col -= col.min()
+        top = np.full(col.max() + 1, -np.inf)
+        np.maximum.at(top, col, z)
+        area = float(np.sum(top[np.isfinite(top)] + 0.5 * dp) * dp)
+        out.append({"t_adv": t * ub / hn, "area": area / hn ** 2,
+                    "sum_m_over_rho": nominal / hn ** 2})
+    return out
 
 
 CLOSE = 0.8     # a nearest neighbour closer than CLOSE dp counts as disorder
