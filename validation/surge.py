@@ -476,6 +476,71 @@ def shifting_finding(done, plain):
         "then do not apply, so the surge runs without shifting (its default).\n")
 
 
+def volume_rows(records):
+    """Report rows: per run with frames, its geometric area and volume sum m / rho from the
+    first frame after the start (t U_b / h_N = 3) to the last, in h_N^2."""
+    rows = []
+    for name, rec in records.items():
+        vol = rec.get("volume")
+        if not vol or len(vol) < 3:
+            continue
+        a, b = vol[1], vol[-1]
+        rows.append([name, f"{a['area']:.3f} -> {b['area']:.3f}",
+                     f"{100 * (b['area'] / a['area'] - 1):+.2f} %",
+                     f"{a['sum_m_over_rho']:.3f} -> {b['sum_m_over_rho']:.3f}",
+                     f"{100 * (b['sum_m_over_rho'] / a['sum_m_over_rho'] - 1):+.2f} %"])
+    return rows
+
+
+def consistency_finding(done, plain, recs):
+    """The report's reading of the shifts counted in the density (VARIANTS *_div, *_taylor)
+    against the plain and truncated runs at h_N/dp = 10 and, where run, 20."""
+    names = ("n10_skillen_band", "n10_skillen_truncated_div", "n10_lind_truncated_div",
+             "n10_lind_truncated_taylor")
+    if plain is None or any(done.get(k) is None for k in names):
+        return "Shifts counted in the density: not all run yet.\n"
+    fv = lambda s: f"{s['front_velocity_final']:+.3f}"
+    dep = lambda s: f"{100 * s['uniform_depth_rel_error']:.2f} %"
+    prof = lambda s: " / ".join(f"{100 * s['profile_rmse_by_station'][k]:.2f}"
+                                for k in ("uniform", "5hN")) + " %"
+    grow = lambda n: (f"{100 * (recs[n]['volume'][-1]['area'] / recs[n]['volume'][1]['area'] - 1):+.1f} %"
+                      if recs.get(n, {}).get("volume") else "(frames not kept)")
+    band, sdiv, ldiv, ltay = (done[k] for k in names)
+    text = (
+        "Where shifting's volume comes from. The band treatment (`shifting_surface=band`: "
+        "every particle whose support holds a surface particle is spared, so only the "
+        "lower, disordered flow is shifted) makes the creep worse, not better: "
+        f"{fv(band)} U_b (Skillen), and over the run the fluid's geometric area grows "
+        f"{grow('n10_skillen_band')} while its volume sum m / rho stays put (table below). "
+        "So the creep is not the surface treatment: a shift moves particles without "
+        "telling their density, and ordering a disordered arrangement spreads it, so the "
+        "particles come to occupy more room than their mass and density say; nothing "
+        "pushes back, and in a steady flow fed with new disorder the surge swells. "
+        "Counting the shift in the density (`shifting_continuity=divergence`: rho_i *= "
+        "1 - div(dr)_i, so crowding raises pressure and spreading lowers it) ties the two "
+        f"again: the front speed falls to {fv(sdiv)} (Skillen) and {fv(ldiv)} (Lind) U_b, "
+        f"and the front follows the unshifted run's to within its noise (area "
+        f"{grow('n10_skillen_truncated_div')} and {grow('n10_lind_truncated_div')}). "
+        f"But the profiles get worse (uniform / 5 h_N, last frame: {prof(sdiv)} Skillen, "
+        f"{prof(ldiv)} Lind, against {prof(plain)} without shifting; uniform depth "
+        f"{dep(sdiv)} / {dep(ldiv)} against {dep(plain)}): a shift across the shear layer "
+        "carries its particle's velocity with it. Carrying the velocity to the new "
+        "position as well (`divergence_taylor`: u_i += dr_i . grad u_i, Lind et al. 2012) "
+        f"gives front speed {fv(ltay)} U_b, profiles {prof(ltay)}, uniform depth "
+        f"{dep(ltay)} (area {grow('n10_lind_truncated_taylor')}).")
+    n20 = done.get("n20_lind_truncated_taylor")
+    if n20 is not None and "n20_lind_truncated_taylor" in recs:
+        rec = recs["n20_lind_truncated_taylor"]
+        after = rec.get("after_startup")
+        text += (f" At h_N/dp = 20 (Lind, truncated, divergence_taylor): front speed "
+                 f"{fv(n20)} U_b, stationary for {n20['stationary_time_adv']:.1f} h_N / U_b, "
+                 f"uniform depth {dep(n20)}, profiles {prof(n20)}; against Navier-Stokes "
+                 f"over the stationary frames 1 h_N {100 * rec['tip_reference']['1hN']['sph_vs_ns']:.2f} %"
+                 + (f", over every frame after the start-up {100 * after['1hN']['sph_vs_ns']:.2f} %"
+                    if after else "") + ".")
+    return text + "\n"
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true")
@@ -739,6 +804,14 @@ def main():
         tip_finding(checks, runs, done, series,
                     {n: r for n, r in records.items() if "after_startup" in r}),
         shifting_finding(done, runs.get(10)),
+        "The fluid's geometric area (columns of dp, each as deep as its highest particle "
+        "+ dp/2) and its volume sum m / rho, from t U_b / h_N = 3 to the end, where the "
+        "run's frames were kept (h_N^2; the starting block is 30):\n",
+        table(["run", "geometric area", "change", "sum m / rho", "change"],
+              volume_rows({**{f"h_N/dp = {n}": r for n, r in records.items()},
+                           **variant_recs})),
+        "",
+        consistency_finding(done, runs.get(10), variant_recs),
         "The surface condition: where the free surface truncates the support, SPH's "
         "Laplacian operators impose a zero normal derivative of the velocity, not zero "
         "shear stress (Colagrossi et al. 2011, Phys. Rev. E 84:026705); the two differ "
