@@ -410,9 +410,21 @@ def tip_finding(checks, runs, done, series=None, after=None):
         conv += ("The front stands still but the flow behind it does not settle: the "
                  "error grows with time at every resolution, as the disorder of the "
                  f"recirculating fluid does (the runs have no shifting{same}). So a run's "
-                 "late-time figure measures how long it ran as well as dp. That disorder is "
-                 "the cause is the likely reading, not a proven one: another slow change "
-                 "that grows with time is not ruled out. ")
+                 "late-time figure measures how long it ran as well as dp. ")
+        ordered = (series or {}).get("n20_lind_truncated_taylor")
+        if ordered:
+            e = np.array([r["1hN"]["sph_vs_ns"] for r in ordered])
+            c = np.array([r["close"] for r in ordered])
+            conv += ("But disorder is not the cause: the h_N/dp = 20 run shifted without "
+                     "creep (n20_lind_truncated_taylor, below) keeps the share of close "
+                     f"neighbours at {c.min():.2f}-{c.max():.2f}, and its 1 h_N error still "
+                     f"goes from {100 * e[0]:.1f} and {100 * e[1]:.1f} % at the start to "
+                     f"{100 * np.median(e[-3:]):.1f} % (median of the last three frames), "
+                     "with the same pattern (the slab at the belt lagging, the top slab "
+                     "slow). Another slow change that grows with time sets it. ")
+        else:
+            conv += ("That disorder is the cause is the likely reading, not a proven one: "
+                     "another slow change that grows with time is not ruled out. ")
     wide = done.get("n20_coefh15")
     if wide is not None and 20 in checks:
         rec_w = record(wide)
@@ -470,10 +482,9 @@ def shifting_finding(done, plain):
         "tests/test_shifting.py). Sparing every truncated support (`shifting_surface="
         f"truncated`) cuts the creep to {fv(lt)} (Lind) and {fv(st)} (Skillen) U_b and "
         f"orders the bulk, and the uniform depth improves ({dep(lt)} / {dep(st)} against "
-        f"{dep(plain)}), but the front still advances: a shift is a displacement no flux "
-        "carries, and in a steady flow whose particles drift through the disordered nose "
-        "it adds up to a net transport of fluid. The zero-flux state and its references "
-        "then do not apply, so the surge runs without shifting (its default).\n")
+        f"{dep(plain)}), but the front still advances, so the zero-flux state and its "
+        "references do not apply; why, and a remedy, below. The levels run without "
+        "shifting (the case's default).\n")
 
 
 def volume_rows(records):
@@ -493,51 +504,73 @@ def volume_rows(records):
 
 
 def consistency_finding(done, plain, recs):
-    """The report's reading of the shifts counted in the density (VARIANTS *_div, *_taylor)
-    against the plain and truncated runs at h_N/dp = 10 and, where run, 20."""
+    """The report's reading of the band treatment and of the shifts counted in the density
+    (VARIANTS *_band, *_div, *_taylor) against the run without shifting at h_N/dp = 10
+    (`plain`) and, where run, 20."""
     names = ("n10_skillen_band", "n10_skillen_truncated_div", "n10_lind_truncated_div",
              "n10_lind_truncated_taylor")
-    if plain is None or any(done.get(k) is None for k in names):
+    if plain is None or any(done.get(k) is None or k not in recs for k in names):
         return "Shifts counted in the density: not all run yet.\n"
     fv = lambda s: f"{s['front_velocity_final']:+.3f}"
     dep = lambda s: f"{100 * s['uniform_depth_rel_error']:.2f} %"
     prof = lambda s: " / ".join(f"{100 * s['profile_rmse_by_station'][k]:.2f}"
                                 for k in ("uniform", "5hN")) + " %"
-    grow = lambda n: (f"{100 * (recs[n]['volume'][-1]['area'] / recs[n]['volume'][1]['area'] - 1):+.1f} %"
-                      if recs.get(n, {}).get("volume") else "(frames not kept)")
+    tip = lambda n: f"{100 * recs[n]['tip_reference']['1hN']['sph_vs_ns']:.1f} %"
+
+    def grow(n):
+        vol = recs[n].get("volume")
+        return f"{100 * (vol[-1]['area'] / vol[1]['area'] - 1):+.1f} %" if vol else "?"
+
     band, sdiv, ldiv, ltay = (done[k] for k in names)
     text = (
-        "Where shifting's volume comes from. The band treatment (`shifting_surface=band`: "
-        "every particle whose support holds a surface particle is spared, so only the "
-        "lower, disordered flow is shifted) makes the creep worse, not better: "
-        f"{fv(band)} U_b (Skillen), and over the run the fluid's geometric area grows "
-        f"{grow('n10_skillen_band')} while its volume sum m / rho stays put (table below). "
+        "Where shifting's creep comes from. The band treatment (`shifting_surface=band`: "
+        "every particle whose support holds a surface particle is spared, so only the flow "
+        "deeper than a support is shifted, which is where the disorder is) does not stop "
+        f"it: {fv(band)} U_b (Skillen), and over the run the fluid's geometric area grows "
+        f"{grow('n10_skillen_band')} while its volume sum m / rho stays put (table above). "
         "So the creep is not the surface treatment: a shift moves particles without "
-        "telling their density, and ordering a disordered arrangement spreads it, so the "
-        "particles come to occupy more room than their mass and density say; nothing "
-        "pushes back, and in a steady flow fed with new disorder the surge swells. "
-        "Counting the shift in the density (`shifting_continuity=divergence`: rho_i *= "
-        "1 - div(dr)_i, so crowding raises pressure and spreading lowers it) ties the two "
-        f"again: the front speed falls to {fv(sdiv)} (Skillen) and {fv(ldiv)} (Lind) U_b, "
-        f"and the front follows the unshifted run's to within its noise (area "
-        f"{grow('n10_skillen_truncated_div')} and {grow('n10_lind_truncated_div')}). "
-        f"But the profiles get worse (uniform / 5 h_N, last frame: {prof(sdiv)} Skillen, "
-        f"{prof(ldiv)} Lind, against {prof(plain)} without shifting; uniform depth "
-        f"{dep(sdiv)} / {dep(ldiv)} against {dep(plain)}): a shift across the shear layer "
-        "carries its particle's velocity with it. Carrying the velocity to the new "
-        "position as well (`divergence_taylor`: u_i += dr_i . grad u_i, Lind et al. 2012) "
-        f"gives front speed {fv(ltay)} U_b, profiles {prof(ltay)}, uniform depth "
-        f"{dep(ltay)} (area {grow('n10_lind_truncated_taylor')}).")
+        "telling their density; ordering a disordered arrangement spreads it, the particles "
+        "come to occupy more room than their mass and density say, nothing pushes back, "
+        "and in a steady flow fed with new disorder the surge swells. Counting the shift "
+        "in the density (`shifting_continuity=divergence`: rho_i *= 1 - div(dr)_i, so "
+        "crowding raises pressure and spreading lowers it) ties the two again: the front "
+        f"speed falls to {fv(sdiv)} (Skillen) and {fv(ldiv)} (Lind) U_b and the front "
+        "follows the unshifted run's, the area now drifting the other way by "
+        f"{grow('n10_skillen_truncated_div')} and {grow('n10_lind_truncated_div')} (likely "
+        "because the SPH divergence of a shift down grad C sums to a small positive "
+        "volume, which the hydrostatic pressure takes back). Without a velocity correction the shift "
+        "carries its particle's velocity across the shear: profiles uniform / 5 h_N (last "
+        f"frame) {prof(sdiv)} (Skillen) and {prof(ldiv)} (Lind) against {prof(plain)} "
+        "without shifting. Carrying the velocity to the new position as well "
+        "(`divergence_taylor`: u_i += dr_i . grad u_i, Lind et al. 2012): front speed "
+        f"{fv(ltay)} U_b, stationary for {ltay['stationary_time_adv']:.1f} h_N / U_b "
+        f"(against {plain['stationary_time_adv']:.1f}), profiles {prof(ltay)}, uniform "
+        f"depth {dep(ltay)} (against {dep(plain)}). At h_N/dp = 10 the 1 h_N error against "
+        f"Navier-Stokes (stationary frames) is {tip('n10_lind_truncated_taylor')} with "
+        f"it and {tip('n10_lind_truncated_div')} with divergence alone (Lind), against the "
+        "unshifted run's in the tip table; the lower figure without the velocity "
+        "correction is not explained here, and that variant's profiles are the worst.")
     n20 = done.get("n20_lind_truncated_taylor")
     if n20 is not None and "n20_lind_truncated_taylor" in recs:
         rec = recs["n20_lind_truncated_taylor"]
         after = rec.get("after_startup")
-        text += (f" At h_N/dp = 20 (Lind, truncated, divergence_taylor): front speed "
-                 f"{fv(n20)} U_b, stationary for {n20['stationary_time_adv']:.1f} h_N / U_b, "
-                 f"uniform depth {dep(n20)}, profiles {prof(n20)}; against Navier-Stokes "
-                 f"over the stationary frames 1 h_N {100 * rec['tip_reference']['1hN']['sph_vs_ns']:.2f} %"
-                 + (f", over every frame after the start-up {100 * after['1hN']['sph_vs_ns']:.2f} %"
-                    if after else "") + ".")
+        frames = rec.get("by_frame") or []
+        late = [r["1hN"]["sph_vs_ns"] for r in frames[-3:]]
+        text += (
+            " At h_N/dp = 20 (Lind, truncated, divergence_taylor; the target resolution): "
+            f"front speed {fv(n20)} U_b, stationary for {n20['stationary_time_adv']:.1f} "
+            f"h_N / U_b, uniform depth {dep(n20)}, profiles {prof(n20)}, surface "
+            f"{100 * n20['surface_rel_error']:.2f} %; against Navier-Stokes 5 h_N / 1 h_N "
+            f"{100 * rec['tip_reference']['5hN']['sph_vs_ns']:.2f} / "
+            f"{100 * rec['tip_reference']['1hN']['sph_vs_ns']:.2f} % over the stationary "
+            "frames"
+            + (f", {100 * after['5hN']['sph_vs_ns']:.2f} / {100 * after['1hN']['sph_vs_ns']:.2f} "
+               "% over every frame after the start-up" if after else "")
+            + (f"; frame by frame 1 h_N is {100 * np.median(late):.1f} % (median of the last "
+               f"three frames), the share of close neighbours {frames[-1]['close']:.2f} at "
+               "the end"
+               if late else "")
+            + ".")
     return text + "\n"
 
 
@@ -787,9 +820,9 @@ def main():
         "has ~3 particles a slab, so these carry particle noise the averages above do not), "
         "and the disorder the flow has accumulated: the share of the fluid within 10 h_N of "
         f"the tip whose nearest neighbour is closer than {CLOSE:g} dp (0 on the starting "
-        "lattice; the surge runs without shifting). Computed where the run's frames were "
-        "kept (the h_N/dp = 10 run and the variants other than n20_coefh15 predate this "
-        "table and their frames are gone).\n",
+        "lattice; the levels run without shifting, some variants with it). Computed where "
+        "the run's frames were kept (not for the h_N/dp = 10 run and the variants run "
+        "before this table, whose frames are gone).\n",
         (table(["run", "t U_b / h_N", "1 h_N: SPH against Navier-Stokes",
                 "slab at the belt", "top slab", "5 h_N: SPH against Navier-Stokes",
                 f"share closer than {CLOSE:g} dp"], time_rows) + "\n\n"
