@@ -85,7 +85,6 @@ VARIANTS = {
     # sparing the band within a support of the surface, where truncated supports bias the
     # shift outwards
     "n10_skillen_band": {"n_depth": 10, "shifting": "skillen", "shifting_surface": "band"},
-    "n10_lind_band": {"n_depth": 10, "shifting": "lind", "shifting_surface": "band"},
     # the shift counted in the density (rho *= 1 - div dr): shifting without the volume it
     # otherwise adds
     "n10_skillen_truncated_div": {"n_depth": 10, "shifting": "skillen",
