@@ -382,8 +382,17 @@ def tip_finding(checks, runs, done, series=None, after=None):
                      + "; it ".join(change(late, a, b) for a, b in zip(ls, ls[1:]))
                      + (": far from the order between 10 and 20, so dp alone does not set "
                         "it. " if slow else ". "))
+    met = [n for n in sorted(checks) if checks[n]["1hN"]["sph_vs_ns"] < TARGETS["profile_rmse_rel"]]
+    if met:
+        conv += (f"The 1 h_N error over the stationary frames is under the "
+                 f"{100 * TARGETS['profile_rmse_rel']:g} % target from h_N/dp = {met[0]} "
+                 f"({100 * checks[met[0]]['1hN']['sph_vs_ns']:.2f} %); at the target's "
+                 f"h_N/dp = 20 it is {100 * checks[20]['1hN']['sph_vs_ns']:.2f} %. "
+                 if 20 in checks else "")
     grown = []
     for label, rows_n in (series or {}).items():
+        if not label.startswith(("h_N/dp", "n20")):
+            continue        # the h_N/dp = 10 variants: dp, not time, sets their error
         e = np.array([r["1hN"]["sph_vs_ns"] for r in rows_n])
         c = np.array([r["close"] for r in rows_n])
         t = [r["t_adv"] for r in rows_n]
@@ -753,7 +762,9 @@ def main():
         f"{s0['reynolds']:g}, theta = {p['theta_deg']:g} deg, h_N = {s0['h_N']:g} m, nu = "
         f"{s0['nu']:.4g} m^2/s, U_b = {s0['U_b']:.4g} m/s, started from a block "
         f"{p['length']:g} h_N long with the uniform profile, run to t = {p['t_adv']:g} h_N / U_b; "
-        "wall times as run on the 2-core VM (one thread; h_N/dp = 25 on two); "
+        "wall times as run on the 2-core VM (one thread; h_N/dp = 25 and 40 on two; 40 ran "
+        "across four sessions from its checkpoints, ~3.5 h in all, and its wall time is "
+        "that of its last tenth); "
         "viscous operator laminar_renormalised (the case's "
         "default; the paper's plain laminar operator is among the variants below). Reference: the zero-flux uniform flow (depth "
         "h_N = sqrt(3 nu U_b / (g sin theta)), profile (g sin theta / nu)(h_N z - z^2/2) - U_b) "
