@@ -300,9 +300,9 @@ def shift_with_density(pos, vel, vel_visc, rho, rho_prev, mass, inv_rho, shift, 
 def surface_band_div(pos, divr, surface_div, reach, st, fluid_start, bounds, band_div):
     """band_div[i] = divr[i], or 0 where fluid particle i has a free-surface particle
     (div r < surface_div) closer than `reach` (its kernel support): shifting then spares
-    the whole band under the surface, where truncated supports bias grad C outwards, and
-    acts only where the support holds no surface (the near-surface region of Sun et al.
-    2017, JCP 348:283, left unshifted rather than projected)."""
+    the whole band under the surface and acts only where the support holds no surface
+    particle (the near-surface region of Sun et al. 2017, CMAME 315:25, left unshifted
+    rather than projected)."""
     dim = pos.shape[1]
     iz = dim - 1
     reach2 = reach * reach

@@ -53,9 +53,10 @@ REGISTRY = {
                            "stays at rest)", "sphdem (the surge on a belt, issue 10)"),
         "band": Model("band", "surface particles and every particle whose support holds "
                       "one (closer than 2h) are not shifted: the near-surface band of "
-                      "Sun et al. (2017), left unshifted rather than projected, so the "
-                      "outward bias of nearly complete supports cannot push fluid out",
-                      "Sun et al. 2017 JCP 348:283"),
+                      "Sun et al. (2017), left unshifted rather than projected. On the "
+                      "belt surge this does not stop the front's creep; counting the shift "
+                      "in the density does (shifting_continuity)",
+                      "Sun et al. 2017 CMAME 315:25"),
     },
     "shifting_continuity": {
         "none": Model("none", "a shift moves particles and leaves their density: the fluid's "
