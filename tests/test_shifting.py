@@ -130,6 +130,30 @@ def test_band_treatment_spares_the_surface_band_of_a_disordered_lattice():
     assert band(3) > 0.01
 
 
+def _perturbed_periodic_box(shifting, continuity, viscosity, perturb, seed, dp=1e-3, n=16,
+                            speed=1e-3):
+    """A fully periodic box of n x n fluid particles (no surface, no walls, no gravity)
+    with `shifting` and `shifting_continuity = continuity`, each particle moved by up to
+    +/- `perturb` dp (seeded); its first step computes the rates afresh. Returns the
+    Simulation."""
+    length = n * dp
+    s = Scene(dim=2, dp=dp, gravity=(0, 0, 0), fluid=Fluid(rho0=1000.0, nu=1e-6))
+    s.set_periodic("x", 0.0, length)
+    s.set_periodic("z", 0.0, length)
+    s.add_fluid(Box((0, 0, 0), (length, 0, length)))
+    s.viscosity = viscosity
+    s.shifting = shifting
+    s.shifting_continuity = continuity
+    s.velocity_scale = speed
+    s.length_scale = length
+    sim = Simulation(s, progress=False)
+    a = sim.stepper.state.arrays
+    rng = np.random.default_rng(seed)
+    a["pos"] += rng.uniform(-perturb * dp, perturb * dp, a["pos"].shape)
+    sim.stepper.rates_fresh = False     # the rates of the unperturbed lattice are stale
+    return sim
+
+
 def test_shift_counted_in_the_density_follows_the_particles_spacing(perturb=0.05, steps=5):
     """`shifting_continuity = 'divergence'`: a shift changes the density by -rho div(dr),
     so the density follows what the particles' spacing says. On a fully periodic box
@@ -145,21 +169,8 @@ def test_shift_counted_in_the_density_follows_the_particles_spacing(perturb=0.05
     dp, n = 1e-3, 16
     changes = {}
     for mode in ("none", "divergence"):
-        s = Scene(dim=2, dp=dp, gravity=(0, 0, 0), fluid=Fluid(rho0=1000.0, nu=1e-6))
-        s.set_periodic("x", 0.0, n * dp)
-        s.set_periodic("z", 0.0, n * dp)
-        s.add_fluid(Box((0, 0, 0), (n * dp, 0, n * dp)))
-        s.viscosity = "laminar+artificial"
-        s.shifting = "lind"
-        s.shifting_continuity = mode
-        s.velocity_scale = 1e-3
-        s.length_scale = n * dp
-        sim = Simulation(s, progress=False)
-        st = sim.stepper
-        a = st.state.arrays
-        rng = np.random.default_rng(3)
-        a["pos"] += rng.uniform(-perturb * dp, perturb * dp, a["pos"].shape)
-        st.rates_fresh = False          # the rates of the unperturbed lattice are stale
+        st = _perturbed_periodic_box("lind", mode, "laminar+artificial", perturb, 3,
+                                     dp, n).stepper
         box = np.array([n * dp, n * dp])
 
         def by_id():
@@ -202,22 +213,10 @@ def test_taylor_correction_carries_the_velocity_with_the_shift():
     misfit = {}
     for shifting, mode in (("none", "none"), ("lind", "divergence"),
                            ("lind", "divergence_taylor")):
-        s = Scene(dim=2, dp=dp, gravity=(0, 0, 0), fluid=Fluid(rho0=1000.0, nu=1e-6))
-        s.set_periodic("x", 0.0, length)
-        s.set_periodic("z", 0.0, length)
-        s.add_fluid(Box((0, 0, 0), (length, 0, length)))
-        s.viscosity = "laminar"
-        s.shifting = shifting
-        s.shifting_continuity = mode
-        s.velocity_scale = speed
-        s.length_scale = length
-        sim = Simulation(s, progress=False)
+        sim = _perturbed_periodic_box(shifting, mode, "laminar", 0.1, 5, dp, n, speed)
         a = sim.stepper.state.arrays
-        rng = np.random.default_rng(5)
-        a["pos"] += rng.uniform(-0.1 * dp, 0.1 * dp, a["pos"].shape)
         a["vel"][:, 0] = speed * np.sin(2 * np.pi * a["pos"][:, 1] / length)
         a["vel"][:, 1] = 0.0
-        sim.stepper.rates_fresh = False     # the rates of the unperturbed lattice are stale
         sim.stepper.step()
         a = sim.stepper.state.arrays        # the sort swapped the arrays
         field = speed * np.sin(2 * np.pi * a["pos"][:, 1] / length)
