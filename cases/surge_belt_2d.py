@@ -137,7 +137,7 @@ def build(p):
     s.add_front_tracker("front", axis="x")
     s.add_front_profile_probe("behind_tip", [d * hn for d in station_distances(p).values()],
                               width=3 * dp, layer=dp,
-                              n_layers=math.ceil(1.3 * p["n_depth"]),
+                              n_layers=probe_layers(p),
                               depth_to=0.5 * p["length"] * hn)
     return s
 
@@ -146,6 +146,12 @@ def station_distances(p):
     """The three stations, in h_N behind the tip: the uniform zone (midway between 4 h_N
     off the upstream wall and 12 h_N behind the starting tip), 5 h_N and 1 h_N."""
     return {"uniform": 0.5 * p["length"] + 4.0, "5hN": 5.0, "1hN": 1.0}
+
+
+def probe_layers(p):
+    """Slabs of dp the probe samples at each station: the uniform depth h_N with 30 % to
+    spare."""
+    return math.ceil(1.3 * p["n_depth"])
 
 
 def zero_flux_profile(z, h, ub):
@@ -162,7 +168,7 @@ def averaged_profiles(run, since):
     pr = run.probes["behind_tip"]
     keep = pr["t"] >= since
     out = {"samples": int(keep.sum()), "stations": {}}
-    n_layers = math.ceil(1.3 * p["n_depth"])
+    n_layers = probe_layers(p)
     for i, key in enumerate(station_distances(p)):
         slabs = np.array([pr[f"u_s{i}_{j}"][keep] for j in range(n_layers)])
         seen = np.isfinite(slabs).sum(axis=1)

@@ -179,7 +179,7 @@ def test_local_level_hydrostatic_part_is_exact_on_the_tait_state(case):
         unit = params.c0 ** 2 / (1000.0 * gn * p["depth"]) * p["depth"] / params.c0
         peak[diffusion] = np.abs(d).max() * unit
     assert peak["fourtakas"] > 3e-3                        # 5.3e-3
-    assert peak["fourtakas_local"] < 2e-5                  # 1.0e-6
+    assert peak["fourtakas_local"] < 3e-6                  # 1.0e-6
 
 
 def test_film_lattice_keeps_its_depth_with_the_local_level(case, run_case):

@@ -4,6 +4,7 @@ import os
 from common import REPORT
 
 ORDER = ["cases", "convergence", "accuracy_vs_cost", "shifting", "dambreak_impact", "grains", "contacts", "surge",
+         "surge_nose",
          "suspension", "debris",
          "failures"]
 

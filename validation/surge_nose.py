@@ -1,0 +1,288 @@
+"""Why the belt surge's slab next to the belt slips behind the tip (issue 10, part 1): the
+particle arrangement along the belt from the tip upstream, from the frames of
+`cases/surge_belt_2d.py` runs.
+
+For each frame from t U_b / h_N >= `--from` (the start-up excluded) and each bin of distance
+d behind the tip, over the fluid next to the belt:
+
+* z1 / dp: the mean height of the first layer (fluid below z = dp); on the lattice, and in
+  the settled uniform zone, 0.50;
+* the particle deficit of the first three layers: 1 - sum_j m_j W_ij / (the same sum on the
+  full dp lattice), over every particle (fluid and wall) in reach; 0 where the particles
+  are as close as the lattice's, > 0 where the layer holds fewer particles than its
+  density says (the density comes from the continuity equation, not from the spacing);
+* the wall's density excess: the top wall layer's density less the first fluid layer's,
+  less the hydrostatic step between them (rho g cos(theta) dz / c^2): what mDBC's fitted
+  extrapolation adds beyond hydrostatics.
+
+Next to them, from the run's probe (summary.json, averaged over the stationary period), the
+slab next to the belt against the zero-flux profile at each station: the slip.
+
+    python validation/surge_nose.py            # runs what is missing (RUNS), then the report
+    python validation/surge_nose.py --no-run   # only what has completed
+
+The runs (validation/runs/surge_nose/NAME, resumable, archived with this analysis as their
+record.json, so the report is rebuilt without their frames): the unshifted surge at
+h_N/dp = 10 and 20 (3 and 15 min on one thread) and, at 10, the shifting variants that move
+particles into the gaps. Writes validation/report/surge_nose.md and .json.
+"""
+import argparse
+import glob
+import json
+import math
+import os
+
+import h5py
+import numpy as np
+from scipy.spatial import cKDTree
+
+import surge
+from common import REPORT, ROOT
+from run_archive import archive_run, restore_runs
+
+RUNS = os.path.join(ROOT, "validation", "runs", "surge_nose")
+# name: case parameters (t_adv = 30 h_N / U_b, Re = 1, the case's defaults otherwise); the
+# shifting variants of surge.py that spare the tip, and one that does not
+NOSE_RUNS = {"n10": {"n_depth": 10}, "n20": {"n_depth": 20},
+             **{k: surge.VARIANTS[k] for k in ("n10_lind_truncated_div",
+                                               "n10_lind_truncated_taylor")},
+             "n10_lind_surface_taylor": {"n_depth": 10, "shifting": "lind",
+                                         "shifting_surface": "surface",
+                                         "shifting_continuity": "divergence_taylor"}}
+RECORD_VERSION = 1
+
+EDGES = [0.0, 0.25, 0.5, 1.0, 1.5, 2.0, 3.0, 5.0, 9.0, 14.0, 20.0]
+
+
+def kernel_sum(dist, h, dim=2):
+    """sum of m W / (rho0 dp^dim) over the distances to neighbours (Wendland C2, 2D)."""
+    q = dist / h
+    w = 7.0 / (4.0 * math.pi * h * h) * (1 - 0.5 * q) ** 4 * (2 * q + 1)
+    return w[q < 2].sum()
+
+
+def nose_profile(run_dir, t_from):
+    summ = json.load(open(os.path.join(run_dir, "summary.json")))
+    p = summ["params"]
+    hn = p["h_N"]
+    dp = hn / p["n_depth"]
+    ub = summ["U_b"]
+    rows = {b: {"z1": [], "deficit": [[], [], []], "wall": []} for b in range(len(EDGES) - 1)}
+    frames = sorted(glob.glob(os.path.join(run_dir, "frames", "frame_*.h5")))
+    used = 0
+    for path in frames:
+        with h5py.File(path) as f:
+            t = float(f.attrs["time"])
+            if t * ub / hn < t_from:
+                continue
+            h = float(f.attrs["h"])
+            c0 = float(f.attrs["c0"])
+            kind, pos, rho = f["kind"][:], f["pos"][:], f["rho"][:]
+        used += 1
+        # the lattice's own kernel sum, in units of dp^-2 (the particles' m = rho0 dp^2)
+        grid = np.array([[i, j] for i in range(-4, 5) for j in range(-4, 5)], float) * dp
+        lattice = kernel_sum(np.hypot(grid[:, 0], grid[:, 1]), h) * dp * dp
+        fluid = kind == 0
+        tip = pos[fluid, 0].max()
+        behind = (tip - pos[:, 0]) / hn
+        tree = cKDTree(pos)
+        b_of = np.searchsorted(EDGES, behind, side="right") - 1
+        bed = fluid & (pos[:, 1] < 3 * dp) & (behind < EDGES[-1])
+        for i in np.nonzero(bed)[0]:
+            nb = tree.query_ball_point(pos[i], 2 * h)
+            d = np.hypot(*(pos[nb] - pos[i]).T)
+            layer = int(pos[i, 1] // dp)
+            rows[b_of[i]]["deficit"][layer].append(1 - kernel_sum(d, h) * dp * dp / lattice)
+        g_n = p["g"] * math.cos(math.radians(p["theta_deg"]))
+        for b in range(len(EDGES) - 1):
+            inside = (behind >= EDGES[b]) & (behind < EDGES[b + 1])
+            first = fluid & inside & (pos[:, 1] < dp)
+            top_wall = ~fluid & inside & (pos[:, 1] < 0) & (pos[:, 1] > -dp)
+            if first.any():
+                z1 = pos[first, 1].mean()
+                rows[b]["z1"].append(z1 / dp)
+                if top_wall.any():
+                    r1 = rho[first].mean()
+                    # hydrostatic step from the first layer down to the wall layer at -dp/2
+                    step = r1 * g_n * (z1 + 0.5 * dp) / c0 ** 2 * (1000.0 / r1) ** 6
+                    rows[b]["wall"].append(rho[top_wall].mean() - r1 - step)
+    table = []
+    for b in range(len(EDGES) - 1):
+        r = rows[b]
+        table.append({"from": EDGES[b], "to": EDGES[b + 1],
+                      "z1": float(np.mean(r["z1"])) if r["z1"] else math.nan,
+                      "deficit": [float(np.mean(v)) if v else math.nan for v in r["deficit"]],
+                      "wall_excess": float(np.mean(r["wall"])) if r["wall"] else math.nan})
+    slip, top, depth = {}, {}, {}
+    for station, pa in summ.get("profiles_averaged", {}).items():
+        z, u, hh = np.array(pa["z"]), np.array(pa["u"]), pa["depth"]
+        err = u - (3 / hh ** 2 * (hh * z - 0.5 * z ** 2) - 1)
+        slip[station], top[station], depth[station] = float(err[0]), float(err[-1]), hh
+    return {"run": run_dir, "n_depth": p["n_depth"], "frames": used, "t_from": t_from,
+            "code": summ.get("code"), "bins": table, "belt_slab_slip": slip,
+            "top_slab_error": top, "station_depth_over_hN": depth,
+            "front_velocity_final": summ.get("front_velocity_final"),
+            "averaged_from_t_adv": summ.get("profile_average", {}).get("from_t_adv"),
+            "profile_rmse_by_station": summ.get("profile_rmse_by_station"),
+            "hydrostatic_density_per_dp": 1000.0 * g_n * dp / c0 ** 2}
+
+
+def _bin(r, lo, hi):
+    return next(b for b in r["bins"] if b["from"] == lo and b["to"] == hi)
+
+
+def _label(r):
+    extra = {k: v for k, v in r["params"].items() if k != "n_depth"}
+    return (f"h_N/dp = {r['n_depth']}" + (", " + ", ".join(f"{k}={v}" for k, v in extra.items())
+                                          if extra else ""))
+
+
+def ratio(r):
+    """The 1 h_N belt slab slip over (z1 - dp/2) times the bed shear 3 U_b / h there."""
+    z1 = _bin(r, 1.0, 1.5)["z1"]
+    shear_per_dp = 3.0 / (r["station_depth_over_hN"]["1hN"] * r["n_depth"])
+    return r["belt_slab_slip"]["1hN"] / ((z1 - 0.5) * shear_per_dp)
+
+
+def findings(by_name):
+    a, b = by_name.get("n20"), by_name.get("n10")
+    if a is None or b is None:
+        return "Findings: the unshifted runs at h_N/dp = 10 and 20 have not all completed.\n"
+    pct = lambda v: f"{100 * v:.0f} %"   # noqa: E731
+    settled = next((bb["from"] for bb in a["bins"] if bb["deficit"][0] < 0.01), math.nan)
+    tip_a, tip_b = _bin(a, 0.0, 0.25), _bin(b, 0.0, 0.25)
+    one_a, one_b = _bin(a, 1.0, 1.5), _bin(b, 1.0, 1.5)
+    text = (
+        "Findings. Fluid that rolls over the tip onto the belt lands thinned out: within "
+        f"0.25 h_N of the tip the first layer holds {pct(tip_a['deficit'][0])} fewer "
+        f"particles than the lattice at h_N/dp = 20 ({pct(tip_b['deficit'][0])} at 10) and "
+        f"sits at z1 = {tip_a['z1']:.2f} dp ({tip_b['z1']:.2f}), 0.50 on the lattice. The "
+        "belt carries it upstream faster than the gaps fill: the deficit is still "
+        f"{pct(one_a['deficit'][0])} at 1-1.5 h_N ({pct(one_b['deficit'][0])}), "
+        f"{pct(_bin(a, 3.0, 5.0)['deficit'][0])} at 3-5 h_N, and under 1 % only from "
+        f"{settled:g} h_N behind the tip (h_N/dp = 20). The continuity equation sets the "
+        "density, not the spacing, so the thinned layer keeps its density and its "
+        "pressure: nothing draws particles into the gaps but their slow rearrangement. The "
+        "laminar sum over a first-layer particle's neighbours is then lopsided: the fluid "
+        "above it is closer than the wall particles below, which keep their lattice, so "
+        "the faster fluid above pulls it along more than the belt holds it, and the slab "
+        "next to the belt slips: "
+        f"{a['belt_slab_slip']['1hN']:+.3f} U_b at 1 h_N, "
+        f"{a['belt_slab_slip']['5hN']:+.3f} at 5 h_N and "
+        f"{a['belt_slab_slip']['uniform']:+.3f} in the uniform zone, where the layer has "
+        f"settled (h_N/dp = 20; {b['belt_slab_slip']['1hN']:+.3f}, "
+        f"{b['belt_slab_slip']['5hN']:+.3f}, {b['belt_slab_slip']['uniform']:+.3f} at 10). "
+        "Per unit of the first layer's lift times the bed shear at 1 h_N, (z1 - dp/2) "
+        f"3 U_b / h (z1 of 1-1.5 h_N), the slip is {ratio(b):.1f} at h_N/dp = 10 and "
+        f"{ratio(a):.1f} at 20: the lift gives the slip's size, not how it scales with dp. "
+        "Under the nose mDBC's fitted "
+        "extrapolation gives the wall a density above the hydrostatic continuation of the "
+        f"first layer's ({one_a['wall_excess']:+.2f} kg/m^3 at 1-1.5 h_N, "
+        f"{a['hydrostatic_density_per_dp']:.2f} per dp of head; ~0 upstream): the fitted "
+        "gradient is steeper than hydrostatics there, and holds the thinned layer off the "
+        "belt.\n")
+    rows = []
+    for name, r in by_name.items():
+        one = _bin(r, 1.0, 1.5)
+        rmse = r.get("profile_rmse_by_station") or {}
+        rows.append(f"| {_label(r)} | {pct(_bin(r, 0.0, 0.25)['deficit'][0])} | "
+                    f"{pct(one['deficit'][0])} | {one['z1']:.2f} | "
+                    f"{r['belt_slab_slip'].get('1hN', math.nan):+.3f} | "
+                    f"{r['top_slab_error'].get('1hN', math.nan):+.3f} | "
+                    f"{r['front_velocity_final']:+.4f} | "
+                    + " / ".join(f"{100 * rmse.get(k, math.nan):.2f}"
+                                 for k in ("uniform", "5hN", "1hN"))
+                    + f" % (from t = {r['averaged_from_t_adv']:.0f}) |")
+    text += ("\nShifting moves particles down the concentration gradient, into the gaps. "
+             "Against the unshifted run at the same resolution:\n\n"
+             "| run | deficit, first layer, 0-0.25 h_N | 1-1.5 h_N | z1 / dp, 1-1.5 h_N | "
+             "belt slab at 1 h_N / U_b | top slab | front speed / U_b (last 20 %) | profile "
+             "RMSE uniform / 5 h_N / 1 h_N (stationary period, t in h_N / U_b) |\n"
+             "|---|---|---|---|---|---|---|---|\n" + "\n".join(rows) + "\n")
+    c = by_name.get("n10_lind_surface_taylor")
+    if c is not None:
+        text += (
+            "\nShifting that also moves the particles near the free surface (the `surface` "
+            "treatment, the shift counted in the density and the velocity carried) fills "
+            f"most of the gaps at the tip ({pct(_bin(c, 0.0, 0.25)['deficit'][0])} against "
+            f"{pct(_bin(b, 0.0, 0.25)['deficit'][0])}) and takes most of the slip away "
+            f"({c['belt_slab_slip']['1hN']:+.3f} against {b['belt_slab_slip']['1hN']:+.3f} "
+            "U_b at 1 h_N), but not the 1 h_N error "
+            f"({100 * c['profile_rmse_by_station']['1hN']:.1f} % against "
+            f"{100 * b['profile_rmse_by_station']['1hN']:.1f} %): the top slab lags more "
+            f"({c['top_slab_error']['1hN']:+.3f} against {b['top_slab_error']['1hN']:+.3f}), "
+            "and the uniform zone and 5 h_N degrade "
+            f"({100 * c['profile_rmse_by_station']['uniform']:.1f} and "
+            f"{100 * c['profile_rmse_by_station']['5hN']:.1f} %). The zero flux ties the "
+            "two ends of the profile: where the belt grips, the upper flow must carry what "
+            "the slip carried, so the thinned layer is a part of the error at the tip, not "
+            "all of it; the shifting that spares the tip (`truncated`) leaves most of the "
+            "gaps and most of the slip.\n")
+    return text
+
+
+def markdown(results):
+    by_name = {r["name"]: r for r in results}
+    out = ["### Along the belt from the tip: the first layer's height and the particles' "
+           "deficit\n",
+           "`python validation/surge_nose.py`: runs of `cases/surge_belt_2d.py` (Re = 1, "
+           "t = 30 h_N / U_b; their frames from t U_b / h_N = 6). z1: the first fluid "
+           "layer's mean height (0.50 dp on the lattice); deficit: 1 - sum m W / (the dp "
+           "lattice's), for the first three layers (fluid below 3 dp), over every particle "
+           "in reach, fluid and wall; wall excess: the top wall layer's density less the "
+           "first fluid layer's and the hydrostatic step between them, in kg/m^3. Belt "
+           "slab: the slab next to the belt against the zero-flux profile, averaged over "
+           "the stationary period (the probe), in U_b.\n"]
+    for name in ("n10", "n20"):
+        r = by_name.get(name)
+        if r is None:
+            continue
+        out.append(f"**{_label(r)}** ({r['frames']} frames, code {r.get('code')}; "
+                   f"hydrostatic step {r['hydrostatic_density_per_dp']:.3f} kg/m^3 per dp; "
+                   "belt slab " + ", ".join(f"{k} {v:+.3f}"
+                                            for k, v in r["belt_slab_slip"].items()) + ")\n")
+        out.append("| d / h_N | z1 / dp | deficit, layer 1 | layer 2 | layer 3 | "
+                   "wall excess |")
+        out.append("|---|---|---|---|---|---|")
+        for b in r["bins"]:
+            out.append(f"| {b['from']:g}-{b['to']:g} | {b['z1']:.2f} | "
+                       + " | ".join(f"{100 * v:+.1f} %" for v in b["deficit"])
+                       + f" | {b['wall_excess']:+.2f} |")
+        out.append("")
+    out.append(findings(by_name))
+    return "\n".join(out)
+
+
+def nose_record(name, run):
+    """The analysis of run `name` (NOSE_RUNS): from its record.json when it matches this
+    version, else from its frames (running it first when `run` and it has not completed);
+    None when neither is there."""
+    out = os.path.join(RUNS, name)
+    restore_runs(out)
+    path = os.path.join(out, "record.json")
+    if os.path.exists(path):
+        rec = json.load(open(path))
+        if rec.get("version") == RECORD_VERSION:
+            return rec
+    s = surge.resumable_run(out, NOSE_RUNS[name], run=run)
+    if s is None or not glob.glob(os.path.join(out, "frames", "*.h5")):
+        return None
+    rec = nose_profile(out, 6.0)
+    rec.update(version=RECORD_VERSION, name=name, code=s.get("code"),
+               params={k: s["params"][k] for k in NOSE_RUNS[name]})
+    json.dump(rec, open(path, "w"), indent=1)
+    archive_run(out)
+    return rec
+
+
+if __name__ == "__main__":
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--no-run", action="store_true", help="only read completed runs")
+    args = ap.parse_args()
+    results = [r for r in (nose_record(n, not args.no_run) for n in NOSE_RUNS) if r]
+    text = markdown(results)
+    print(text)
+    with open(os.path.join(REPORT, "surge_nose.json"), "w") as f:
+        json.dump(results, f, indent=1)
+    with open(os.path.join(REPORT, "surge_nose.md"), "w") as f:
+        f.write(text + "\n")
