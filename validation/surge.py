@@ -123,6 +123,7 @@ VARIANTS = {
     # surge relaxing from the starting block), and the 1 h_N error follows it
     "n10_long": {"n_depth": 10, "t_adv": 60.0},
     "n20_long": {"n_depth": 20, "t_adv": 60.0},
+    "n25_long": {"n_depth": 25, "t_adv": 60.0},
 }
 
 
