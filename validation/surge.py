@@ -647,8 +647,9 @@ def windows_finding(windows, quadratic=None):
     order = (f": order {np.log(slip[10] / slip[20]) / np.log(2.0):.1f} from 10 to 20"
              if slip.get(10, 0) > 0 and slip.get(20, 0) > 0 else "")
     return ("The windows separate two errors at 1 h_N. " + "; ".join(parts) + ". The slip "
-            "at the belt is there from the first window and stays: a resolution error of "
-            f"the thin, strongly curved flow near the tip{order} (the slab at the belt in "
+            "at the belt is there from the first window and stays: a resolution error"
+            f"{order}, of the layer next to the belt, which the fluid rolling over the tip "
+            "lays down thinned out (next section; the slab at the belt in "
             "the h_N/dp = 40 run's along-the-surge table above is smaller again), which "
             "neither the quadratic wall image ("
             + (f"n20_quadratic: {quadratic['1hN']['sph'][0] - quadratic['1hN']['ns'][0]:+.3f} "

@@ -232,7 +232,11 @@ def markdown(results):
            "in reach, fluid and wall; wall excess: the top wall layer's density less the "
            "first fluid layer's and the hydrostatic step between them, in kg/m^3. Belt "
            "slab: the slab next to the belt against the zero-flux profile, averaged over "
-           "the stationary period (the probe), in U_b.\n"]
+           "the stationary period (the probe), in U_b. The unshifted runs repeat the "
+           "level runs above but not bit for bit (the recirculating flow is chaotic: the "
+           "same code gives other samples), and each averages over its own stationary "
+           "period, given in the last table (the level table's h_N/dp = 20 run from t U_b / "
+           "h_N = 5.3, while the error was still growing; see the windows above).\n"]
     for name in ("n10", "n20"):
         r = by_name.get(name)
         if r is None:
