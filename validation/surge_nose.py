@@ -2,7 +2,7 @@
 particle arrangement along the belt from the tip upstream, from the frames of
 `cases/surge_belt_2d.py` runs.
 
-For each frame from t U_b / h_N >= `--from` (the start-up excluded) and each bin of distance
+For each frame from t U_b / h_N >= 6 (the start-up excluded) and each bin of distance
 d behind the tip, over the fluid next to the belt:
 
 * z1 / dp: the mean height of the first layer (fluid below z = dp); on the lattice, and in
@@ -54,8 +54,8 @@ RECORD_VERSION = 1
 EDGES = [0.0, 0.25, 0.5, 1.0, 1.5, 2.0, 3.0, 5.0, 9.0, 14.0, 20.0]
 
 
-def kernel_sum(dist, h, dim=2):
-    """sum of m W / (rho0 dp^dim) over the distances to neighbours (Wendland C2, 2D)."""
+def kernel_sum(dist, h):
+    """sum of W over the distances to neighbours (Wendland C2, 2D)."""
     q = dist / h
     w = 7.0 / (4.0 * math.pi * h * h) * (1 - 0.5 * q) ** 4 * (2 * q + 1)
     return w[q < 2].sum()
@@ -77,6 +77,7 @@ def nose_profile(run_dir, t_from):
                 continue
             h = float(f.attrs["h"])
             c0 = float(f.attrs["c0"])
+            rho0 = float(f.attrs["rho0"])
             kind, pos, rho = f["kind"][:], f["pos"][:], f["rho"][:]
         used += 1
         # the lattice's own kernel sum, in units of dp^-2 (the particles' m = rho0 dp^2)
@@ -104,7 +105,8 @@ def nose_profile(run_dir, t_from):
                 if top_wall.any():
                     r1 = rho[first].mean()
                     # hydrostatic step from the first layer down to the wall layer at -dp/2
-                    step = r1 * g_n * (z1 + 0.5 * dp) / c0 ** 2 * (1000.0 / r1) ** 6
+                    # (Tait: c^2 = c0^2 (rho / rho0)^(gamma - 1), gamma = 7)
+                    step = r1 * g_n * (z1 + 0.5 * dp) / c0 ** 2 * (rho0 / r1) ** 6
                     rows[b]["wall"].append(rho[top_wall].mean() - r1 - step)
     table = []
     for b in range(len(EDGES) - 1):
@@ -116,15 +118,15 @@ def nose_profile(run_dir, t_from):
     slip, top, depth = {}, {}, {}
     for station, pa in summ.get("profiles_averaged", {}).items():
         z, u, hh = np.array(pa["z"]), np.array(pa["u"]), pa["depth"]
-        err = u - (3 / hh ** 2 * (hh * z - 0.5 * z ** 2) - 1)
+        err = u - surge.case("surge_belt_2d").zero_flux_profile(z, hh, 1.0)
         slip[station], top[station], depth[station] = float(err[0]), float(err[-1]), hh
-    return {"run": run_dir, "n_depth": p["n_depth"], "frames": used, "t_from": t_from,
+    return {"run": os.path.relpath(run_dir, ROOT), "n_depth": p["n_depth"], "frames": used, "t_from": t_from,
             "code": summ.get("code"), "bins": table, "belt_slab_slip": slip,
             "top_slab_error": top, "station_depth_over_hN": depth,
             "front_velocity_final": summ.get("front_velocity_final"),
             "averaged_from_t_adv": summ.get("profile_average", {}).get("from_t_adv"),
             "profile_rmse_by_station": summ.get("profile_rmse_by_station"),
-            "hydrostatic_density_per_dp": 1000.0 * g_n * dp / c0 ** 2}
+            "hydrostatic_density_per_dp": rho0 * g_n * dp / c0 ** 2}
 
 
 def _bin(r, lo, hi):
