@@ -631,26 +631,42 @@ def windows_finding(windows, quadratic=None):
             f"the front speed {speed(early):+.3f} and {speed(late):+.3f} U_b")
     if not parts:
         return ""
-    settle = []
+    settle, settled = [], {}
     for name, rows_w in windows.items():
         last = [r for r in rows_w if r["t_adv"] >= 40.0]
         mid = [r for r in rows_w if 21.0 <= r["t_adv"] < 30.0]
         if not (name.endswith("_long") and last and mid):
             continue
         mean = lambda rows, k: 100 * np.mean([r[k]["rmse"] for r in rows])
+        if name[1:-5].isdigit():
+            settled[int(name[1:-5])] = mean(last, "1hN")
         settle.append(
             f"{name}: 1 h_N {mean(mid, '1hN'):.2f} % at t U_b / h_N = 21-30 and "
             f"{mean(last, '1hN'):.2f} % at 40-60 (uniform zone {mean(mid, 'uniform'):.2f} and "
             f"{mean(last, 'uniform'):.2f} %, its top slab "
             f"{np.mean([r['uniform']['top_slab'] for r in last]):+.3f} U_b), front speed "
             f"within {max(abs(r['front_speed']) for r in last):.3f} U_b over 40-60")
-    order = (f": order {np.log(slip[10] / slip[20]) / np.log(2.0):.1f} from 10 to 20"
+    order = (f" (order {np.log(slip[10] / slip[20]) / np.log(2.0):.1f} from 10 to 20)"
              if slip.get(10, 0) > 0 and slip.get(20, 0) > 0 else "")
+    trend = ""
+    ns = sorted(settled)
+    if len(ns) >= 2:
+        orders = [np.log(settled[a] / settled[b]) / np.log(b / a) for a, b in zip(ns, ns[1:])]
+        trend = (" Settled (t = 40-60), the 1 h_N error is "
+                 + ", ".join(f"{settled[n]:.2f}" for n in ns) + " % at h_N/dp = "
+                 + ", ".join(str(n) for n in ns) + " (order "
+                 + ", ".join(f"{o:.2f} from {a} to {b}" for o, a, b in zip(orders, ns, ns[1:]))
+                 + ")")
+        if orders[-1] > 0 and settled[ns[-1]] > 3.0:
+            at = ns[-1] * (settled[ns[-1]] / 3.0) ** (1.0 / orders[-1])
+            trend += (f"; at the last order it would reach the 3 % target near h_N/dp = "
+                      f"{at:.0f}, which no run has checked yet (the n40 run stops at t = 30)")
+        trend += "."
     return ("The windows separate two errors at 1 h_N. " + "; ".join(parts) + ". The slip "
             "at the belt is there from the first window and stays: a resolution error"
-            f"{order}, of the layer next to the belt, which the fluid rolling over the tip "
-            "lays down thinned out (next section; the slab at the belt in "
-            "the h_N/dp = 40 run's along-the-surge table above is smaller again), which "
+            f"{order} of the layer next to the belt, which the fluid rolling over the tip "
+            "lays down thinned out (next section); the slab at the belt in "
+            "the h_N/dp = 40 run's along-the-surge table above is smaller again, and "
             "neither the quadratic wall image ("
             + (f"n20_quadratic: {quadratic['1hN']['sph'][0] - quadratic['1hN']['ns'][0]:+.3f} "
                "against Navier-Stokes over its stationary frames"
@@ -666,7 +682,7 @@ def windows_finding(windows, quadratic=None):
             "zero-flux one; the top slab lags in the uniform zone too, by less. Neither "
             "disorder (the shifted run) nor the density diffusion's compaction "
             "(fourtakas_local, next paragraph) is it. Run twice as long: "
-            + ("; ".join(settle) + ". " if settle else "not run yet. ") + "\n")
+            + ("; ".join(settle) + "." + trend + " " if settle else "not run yet. ") + "\n")
 
 
 def diffusion_finding(done, runs, recs):
