@@ -232,8 +232,7 @@ def build(scene):
         ddt_gravity=(np.where(periodic, 0.0, gravity) if scene.hydrostatic_gravity is None
                      else project(scene.hydrostatic_gravity, dim)),
         delta_phi=0.0 if scene.diffusion == "none" else scene.delta_phi,
-        hydrostatic_ddt=scene.diffusion in ("fourtakas", "fourtakas_local"),
-        ddt_local_level=scene.diffusion == "fourtakas_local",
+        diffusion=scene.diffusion,
         shifting=scene.shifting != "none", shift_model=scene.shifting,
         shift_surface_div=0.95 * dim if scene.shifting_surface == "truncated" else None,
         shift_band=2.0 * h if scene.shifting_surface == "band" else 0.0,

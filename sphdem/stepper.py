@@ -88,8 +88,8 @@ class StepParams:
     eta2_visc: float = 1e-4     # regulariser of the laminar term, units of h^2
     art_alpha: float = 0.0
     delta_phi: float = 0.1
-    hydrostatic_ddt: bool = True
-    ddt_local_level: bool = False   # diffusion "fourtakas_local"
+    # density diffusion by its models.REGISTRY name ("none" also where delta_phi <= 0)
+    diffusion: str = "fourtakas"
     shifting: bool = False
     shift_a: float = 0.5
     shift_model: str = "lind"   # "lind" (Lind et al. 2012) or "skillen" (Skillen et al. 2013)
@@ -126,9 +126,7 @@ class StepParams:
 
     @property
     def variant(self):
-        diffusion = "none" if self.delta_phi <= 0 else (
-            ("fourtakas_local" if self.ddt_local_level else "fourtakas")
-            if self.hydrostatic_ddt else "molteni")
+        diffusion = "none" if self.delta_phi <= 0 else self.diffusion
         return Variant(self.dim, self.nu > 0, self.art_alpha > 0, diffusion, bool(self.shifting),
                        bool(self.renormalised_laplacian and self.nu > 0),
                        self.body_external is not None)    # grains: body_table's rows

@@ -31,7 +31,7 @@ def test_hydrostatic_series_matches_power(x):
     assert hydrostatic_density_difference(x * b, 1000.0, b, 7.0) == pytest.approx(exact, rel=1e-7)
 
 
-def _ddt_rate(hydrostatic, theta):
+def _ddt_rate(diffusion, theta):
     """drho/dt of a block at rest with the hydrostatic density of gravity rotated by theta."""
     dp = 0.01
     h = math.sqrt(2) * dp
@@ -53,7 +53,7 @@ def _ddt_rate(hydrostatic, theta):
     params = StepParams(dim=2, dp=dp, h=h, rho0=rho0, c0=c0, tait_b=b, gamma=gamma, nu=1e-6,
                         gravity=g, body_force=np.zeros(2), domain_lo=pos.min(0) - 3 * h,
                         domain_hi=pos.max(0) + 3 * h, periodic=np.array([False, False]),
-                        delta_phi=0.1, hydrostatic_ddt=hydrostatic, ddt_gravity=g)
+                        delta_phi=0.1, diffusion=diffusion, ddt_gravity=g)
     stepper = Stepper(params, state)
     stepper.sort()
     stepper.rates(0.0)
@@ -68,8 +68,8 @@ def test_fourtakas_vanishes_hydrostatic(theta):
     difference is first order in h and drives the spurious diffusion of the hydrostatic
     gradient; Fourtakas removes that part, leaving only the second-order residue of the
     pairwise EOS inversion (1-3 % of it here, most at the steepest gravity)."""
-    fourtakas, top = _ddt_rate(True, theta)
-    molteni, _ = _ddt_rate(False, theta)
+    fourtakas, top = _ddt_rate("fourtakas", theta)
+    molteni, _ = _ddt_rate("molteni", theta)
     scale = np.abs(molteni[top]).max()
     assert scale > 10.0  # kg/m^3/s: the plain term is large at the surface
     assert np.abs(fourtakas[top]).max() < 0.03 * scale

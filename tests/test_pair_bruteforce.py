@@ -155,7 +155,8 @@ def brute_pairs(a, nf, p, lo, hi, periodic, active):
             diff = 0.0
             if p.delta_phi > 0:
                 bf = isf[b]
-                rho_h = hid(RHO0 * (r[bf] @ p.ddt_gravity)) if p.hydrostatic_ddt else 0.0
+                rho_h = (hid(RHO0 * (r[bf] @ p.ddt_gravity)) if p.diffusion == "fourtakas"
+                         else 0.0)
                 diff = (2 * (rho[ai] - rho[b][bf] - rho_h) * fab[bf] * r2[bf] /
                         (r2[bf] + eta2) * volb[bf]).sum()
             drho[ai] = rho[ai] * cont + p.delta_phi * h * p.c0 * diff
@@ -193,7 +194,7 @@ def test_pair_and_mdbc_passes_match_brute_force(dim, periodic, wall_kind, visc, 
                    gamma=GAMMA, nu=visc[0], gravity=gravity, body_force=np.full(dim, 0.1),
                    domain_lo=lo, domain_hi=hi, periodic=per, art_alpha=visc[1],
                    delta_phi=0.0 if diffusion == "none" else 0.1,
-                   hydrostatic_ddt=diffusion == "fourtakas", ddt_gravity=gravity * 0.9,
+                   diffusion=diffusion, ddt_gravity=gravity * 0.9,
                    shifting=shifting, wall_velocity=(lambda t: MOTION[:dim],),
                    wall_surface_velocity=(lambda t: SLIDE[:dim],))
     assert p.variant.diffusion == diffusion
