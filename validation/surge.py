@@ -124,6 +124,8 @@ VARIANTS = {
     "n10_long": {"n_depth": 10, "t_adv": 60.0},
     "n20_long": {"n_depth": 20, "t_adv": 60.0},
     "n25_long": {"n_depth": 25, "t_adv": 60.0},
+    # ~3-5 h on two threads: run across sessions (run_archive.py --carry)
+    "n40_long": {"n_depth": 40, "t_adv": 60.0},
 }
 
 
