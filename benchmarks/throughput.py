@@ -11,6 +11,11 @@ min-max range. Nothing in the test suite asserts a speed.
     python benchmarks/throughput.py                     # the table of benchmarks/README.md
     python benchmarks/throughput.py --cases dsph_dambreak_2d --integrators symplectic verlet
     python benchmarks/throughput.py --cases tank3d_layers3 tank3d_layers6 --threads 2
+    python benchmarks/throughput.py --cases surge_2d --integrators symplectic --threads 1 \
+        --compare diffusion=fourtakas,fourtakas_local     # two models, interleaved
+
+`--compare KEY=V1,V2,...` builds every configuration once per value of one case parameter
+and interleaves them too, then gives each value's median relative to the first's.
 """
 import argparse
 import datetime
@@ -41,18 +46,25 @@ CASES = {
     "tank3d_layers6": ("dambreak_2d", dict(_DAM3D, wall_layers=6)),
     # still tank for the mDBC / DBC cost ratio (--set wall=dbc)
     "tank_2d": ("hydrostatic_2d", {"n_depth": 300}),
+    # the belt surge at the issue's resolution (15k particles, a sliding mDBC belt)
+    "surge_2d": ("surge_belt_2d", {"n_depth": 20}),
 }
 DEFAULT_CASES = ("dsph_dambreak_2d", "dambreak_2d", "dambreak_3d", "tank3d_layers3",
                  "tank3d_layers6")
 
 
 class Config:
-    def __init__(self, case_key, integrator, extra_sets):
+    def __init__(self, case_key, integrator, extra_sets, label=""):
         name, sets = CASES[case_key]
+        self.label = label
         module = load_case(os.path.join(ROOT, "cases", f"{name}.py"))
         self.sets = dict(sets, integrator=integrator, **extra_sets)
-        params = apply_overrides(module.PARAMS, self.sets)
-        step_params, self.state, self.info = build(module.build(params))
+        # the integrator is a scene setting; not every case exposes it as a parameter
+        params = apply_overrides(module.PARAMS, {k: v for k, v in self.sets.items()
+                                                 if k != "integrator" or k in module.PARAMS})
+        scene = module.build(params)
+        scene.integrator = integrator
+        step_params, self.state, self.info = build(scene)
         self.stepper = Stepper(step_params, self.state)
         self.case, self.integrator = case_key, integrator
         self.samples = {}
@@ -80,6 +92,7 @@ class Config:
                 vals = [x[key] for x in s]
                 return {"median": statistics.median(vals), "min": min(vals), "max": max(vals)}
             out.append({"case": self.case, "integrator": self.integrator, "threads": threads,
+                        "compared": self.label,
                         "n_particles": self.state.n, "n_fluid": self.info["n_fluid"],
                         "particle_steps_per_second": med("particle_steps_per_second"),
                         "force_evaluations_per_second": med("force_evaluations_per_second"),
@@ -100,10 +113,18 @@ def main():
     ap.add_argument("--steps", type=int, default=10)
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    ap.add_argument("--compare", default=None, metavar="KEY=V1,V2",
+                    help="one case parameter at each of these values, interleaved")
     ap.add_argument("--json", default=os.path.join(ROOT, "benchmarks", "results", "throughput.json"))
     args = ap.parse_args()
     extra = dict(s.split("=", 1) for s in args.set)
-    configs = [Config(c, i, extra) for c in args.cases for i in args.integrators]
+    if args.compare:
+        key, values = args.compare.split("=", 1)
+        variants = [(f"{key}={v}", dict(extra, **{key: v})) for v in values.split(",")]
+    else:
+        variants = [("", extra)]
+    configs = [Config(c, i, sets, label) for c in args.cases for i in args.integrators
+               for label, sets in variants]
     for cfg in configs:            # JIT compilation / cache load, first sort
         for th in args.threads:
             cfg.block(th, 3)
@@ -122,8 +143,16 @@ def main():
         print(f"{r['case']:18s} {r['integrator']:10s} {r['threads']:3d} {r['n_particles']:9d}  "
               f"{ps['median'] / 1e6:6.3f} ({ps['min'] / 1e6:.2f}-{ps['max'] / 1e6:.2f})  "
               f"{fe['median'] / 1e6:11.3f}  {ws['median']:14.1f}  "
-              f"{sp['neighbours']:.0%}/{sp['interaction']:.0%}/{sp['integration']:.0%}")
+              f"{sp['neighbours']:.0%}/{sp['interaction']:.0%}/{sp['integration']:.0%}  "
+              f"{r['compared']}")
     print()
+    if args.compare:
+        first = {}
+        for r in rows:
+            k = (r["case"], r["integrator"], r["threads"])
+            first.setdefault(k, r["particle_steps_per_second"]["median"])
+            print(f"{' '.join(map(str, k))} {r['compared']}: "
+                  f"{r['particle_steps_per_second']['median'] / first[k]:.3f} x the first")
     for cfg in configs:
         s = {r["threads"]: r["particle_steps_per_second"]["median"] for r in cfg.rows()}
         if 1 in s and 2 in s:
