@@ -138,11 +138,11 @@ UNARCHIVED = {
 }
 
 
-def variant(name, run):
-    """The summary of VARIANTS[name] (run, or continued from its checkpoint, when `run`),
-    or None when it has not completed."""
+def variant(name, run, threads=1):
+    """The summary of VARIANTS[name] (run, or continued from its checkpoint, when `run`,
+    on `threads`), or None when it has not completed."""
     return resumable_run(os.path.join(ROOT, "validation", "runs", "surge_variants", name),
-                         VARIANTS[name], run=run)
+                         VARIANTS[name], threads=threads, run=run)
 
 
 RE_SWEEP = (0.1, 10.0)     # with the Re = 1 run of n10: Re = 0.1, 1, 10 at h_N/dp = 10
@@ -931,7 +931,7 @@ def main():
 
     variant_rows, done, variant_recs = [], {}, {}
     for name, sets in VARIANTS.items():
-        v = done[name] = variant(name, args.variants)
+        v = done[name] = variant(name, args.variants, args.threads)
         if v is None:
             settings = ", ".join(f"{k}={x}" for k, x in sets.items())
             if name in UNARCHIVED:
