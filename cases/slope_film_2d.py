@@ -166,7 +166,8 @@ def evaluate(run):
                     | ((x < lf - hn) & (x > lf - (1 + p["ends"]) * hn)))
     slope = float(np.polyfit(x[mid], pr[mid] - pref[mid], 1)[0]) / (rho0 * ga)
     hg = np.asarray(prm.gravity if prm.ddt_gravity is None else prm.ddt_gravity, float)
-    hg = hg if prm.diffusion != "molteni" else np.zeros(2)   # molteni: no hydrostatic part
+    # only the Fourtakas forms subtract a hydrostatic part
+    hg = hg if prm.diffusion in ("fourtakas", "fourtakas_local") else np.zeros(2)
     d = ddt_rate(pos, rho, run.fluid("mass"), prm.h, prm.c0, rho0, prm.tait_b, prm.gamma,
                  prm.delta_phi, hg) / rho0
     near_end = (x < (1 + p["ends"]) * hn) | (x > lf - (1 + p["ends"]) * hn)
