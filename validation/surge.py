@@ -662,7 +662,8 @@ def windows_finding(windows, quadratic=None):
         if orders[-1] > 0 and settled[ns[-1]] > 3.0:
             at = ns[-1] * (settled[ns[-1]] / 3.0) ** (1.0 / orders[-1])
             trend += (f"; at the last order it would reach the 3 % target near h_N/dp = "
-                      f"{at:.0f}, which no run has checked yet (the n40 run stops at t = 30)")
+                      f"{at:.0f}" + (", which no run to t = 60 has checked yet"
+                                      if at > ns[-1] else ""))
         trend += "."
     return ("The windows separate two errors at 1 h_N. " + "; ".join(parts) + ". The slip "
             "at the belt is there from the first window and stays: a resolution error"

@@ -70,6 +70,9 @@ def nose_profile(run_dir, t_from):
     rows = {b: {"z1": [], "deficit": [[], [], []], "wall": []} for b in range(len(EDGES) - 1)}
     frames = sorted(glob.glob(os.path.join(run_dir, "frames", "frame_*.h5")))
     used = 0
+    # the dp lattice's own kernel sum (h is the same in every frame of a run)
+    grid = np.array([[i, j] for i in range(-4, 5) for j in range(-4, 5)], float) * dp
+    lattice = None
     for path in frames:
         with h5py.File(path) as f:
             t = float(f.attrs["time"])
@@ -79,10 +82,9 @@ def nose_profile(run_dir, t_from):
             c0 = float(f.attrs["c0"])
             rho0 = float(f.attrs["rho0"])
             kind, pos, rho = f["kind"][:], f["pos"][:], f["rho"][:]
+        if lattice is None:
+            lattice = kernel_sum(np.hypot(grid[:, 0], grid[:, 1]), h) * dp * dp
         used += 1
-        # the lattice's own kernel sum, in units of dp^-2 (the particles' m = rho0 dp^2)
-        grid = np.array([[i, j] for i in range(-4, 5) for j in range(-4, 5)], float) * dp
-        lattice = kernel_sum(np.hypot(grid[:, 0], grid[:, 1]), h) * dp * dp
         fluid = kind == 0
         tip = pos[fluid, 0].max()
         behind = (tip - pos[:, 0]) / hn
