@@ -13,7 +13,10 @@ d behind the tip, over the fluid next to the belt:
   density says (the density comes from the continuity equation, not from the spacing);
 * the wall's density excess: the top wall layer's density less the first fluid layer's,
   less the hydrostatic step between them (rho g cos(theta) dz / c^2): what mDBC's fitted
-  extrapolation adds beyond hydrostatics.
+  extrapolation adds beyond hydrostatics;
+* at three stations, by layer: the pressure acceleration along the belt split into the
+  symmetric form's zeroth-order part (P_a times the arrangement's defect) and its gradient
+  part (pressure_push).
 
 Next to them, from the run's probe (summary.json, averaged over the stationary period), the
 slab next to the belt against the zero-flux profile at each station: the slip.
@@ -49,9 +52,13 @@ NOSE_RUNS = {"n10": {"n_depth": 10}, "n20": {"n_depth": 20},
              "n10_lind_surface_taylor": {"n_depth": 10, "shifting": "lind",
                                          "shifting_surface": "surface",
                                          "shifting_continuity": "divergence_taylor"}}
-RECORD_VERSION = 1
+RECORD_VERSION = 3
 
 EDGES = [0.0, 0.25, 0.5, 1.0, 1.5, 2.0, 3.0, 5.0, 9.0, 14.0, 20.0]
+# where the pressure acceleration along the belt is split (d behind the tip, in h_N), and
+# the layers it is split by (z / dp from, to)
+PUSH_STATIONS = {"1hN": (0.7, 1.3), "5hN": (4.5, 5.5), "uniform": (12.0, 20.0)}
+PUSH_LAYERS = {"first": (0, 1), "second and third": (1, 3), "deeper": (3, math.inf)}
 
 
 def kernel_sum(dist, h):
@@ -59,6 +66,25 @@ def kernel_sum(dist, h):
     q = dist / h
     w = 7.0 / (4.0 * math.pi * h * h) * (1 - 0.5 * q) ** 4 * (2 * q + 1)
     return w[q < 2].sum()
+
+
+def pressure_push(a, pos, rho, press, tree, h, dp, mass):
+    """The SPH pressure acceleration of particle a along the belt (x), in two parts of the
+    solver's symmetric form -sum m (P_a + P_b) / (rho_a rho_b) grad W (Monaghan 1992),
+    written with P_a + P_b = 2 P_a + (P_b - P_a): the zeroth-order part
+    -2 P_a sum m / (rho_a rho_b) grad W, zero in the continuum and on a full lattice, and
+    the gradient part -sum m (P_b - P_a) / (rho_a rho_b) grad W, SPH's estimate of
+    -grad P / rho; and the arrangement's defect that the first part multiplies,
+    -dp sum (m / rho_b) dW/dx_a (0 on a full lattice). Wendland C2 in 2D, every particle in
+    reach (fluid and wall)."""
+    nb = np.array(tree.query_ball_point(pos[a], 2 * h))
+    nb = nb[nb != a]
+    r = pos[a] - pos[nb]
+    q = np.hypot(r[:, 0], r[:, 1]) / h
+    grad_factor = -5 * 7 / (4 * math.pi * h ** 4) * (1 - 0.5 * q) ** 3
+    c = mass / (rho[a] * rho[nb]) * grad_factor * r[:, 0]
+    return (-2 * press[a] * c.sum(), -((press[nb] - press[a]) * c).sum(),
+            -rho[a] * dp * c.sum())
 
 
 def nose_profile(run_dir, t_from):
@@ -73,6 +99,7 @@ def nose_profile(run_dir, t_from):
     # the dp lattice's own kernel sum (h is the same in every frame of a run)
     grid = np.array([[i, j] for i in range(-4, 5) for j in range(-4, 5)], float) * dp
     lattice = None
+    push = {st: {ly: [] for ly in PUSH_LAYERS} for st in PUSH_STATIONS}
     for path in frames:
         with h5py.File(path) as f:
             t = float(f.attrs["time"])
@@ -82,6 +109,7 @@ def nose_profile(run_dir, t_from):
             c0 = float(f.attrs["c0"])
             rho0 = float(f.attrs["rho0"])
             kind, pos, rho = f["kind"][:], f["pos"][:], f["rho"][:]
+            press = f["pressure"][:]
         if lattice is None:
             lattice = kernel_sum(np.hypot(grid[:, 0], grid[:, 1]), h) * dp * dp
         used += 1
@@ -97,6 +125,12 @@ def nose_profile(run_dir, t_from):
             layer = int(pos[i, 1] // dp)
             rows[b_of[i]]["deficit"][layer].append(1 - kernel_sum(d, h) * dp * dp / lattice)
         g_n = p["g"] * math.cos(math.radians(p["theta_deg"]))
+        g_s = p["g"] * math.sin(math.radians(p["theta_deg"]))
+        for st, (lo, hi) in PUSH_STATIONS.items():
+            for i in np.nonzero(fluid & (behind >= lo) & (behind < hi))[0]:
+                ly = next(k for k, (a, b) in PUSH_LAYERS.items() if a <= pos[i, 1] / dp < b)
+                push[st][ly].append(pressure_push(i, pos, rho, press, tree, h, dp,
+                                                  rho0 * dp * dp))
         for b in range(len(EDGES) - 1):
             inside = (behind >= EDGES[b]) & (behind < EDGES[b + 1])
             first = fluid & inside & (pos[:, 1] < dp)
@@ -128,7 +162,14 @@ def nose_profile(run_dir, t_from):
             "front_velocity_final": summ.get("front_velocity_final"),
             "averaged_from_t_adv": summ.get("profile_average", {}).get("from_t_adv"),
             "profile_rmse_by_station": summ.get("profile_rmse_by_station"),
-            "hydrostatic_density_per_dp": rho0 * g_n * dp / c0 ** 2}
+            "hydrostatic_density_per_dp": rho0 * g_n * dp / c0 ** 2,
+            # mean per particle, in g sin(theta), + toward the tip
+            "pressure_push": {st: {ly: {"zeroth_order": float(np.mean(v, axis=0)[0]) / g_s,
+                                        "gradient": float(np.mean(v, axis=0)[1]) / g_s,
+                                        "defect": float(np.mean(v, axis=0)[2]),
+                                        "particle_frames": len(v)} if v else None
+                                   for ly, v in layers.items()}
+                              for st, layers in push.items()}}
 
 
 def _bin(r, lo, hi):
@@ -167,10 +208,8 @@ def findings(by_name):
         f"{settled:g} h_N behind the tip (h_N/dp = 20). The continuity equation sets the "
         "density, not the spacing, so the thinned layer keeps its density and its "
         "pressure: nothing draws particles into the gaps but their slow rearrangement. The "
-        "laminar sum over a first-layer particle's neighbours is then lopsided: the fluid "
-        "above it is closer than the wall particles below, which keep their lattice, so "
-        "the faster fluid above pulls it along more than the belt holds it, and the slab "
-        "next to the belt slips: "
+        "slab next to the belt slips, pushed toward the tip by the pressure term's "
+        "response to the lopsided layer (last table of this section): "
         f"{a['belt_slab_slip']['1hN']:+.3f} U_b at 1 h_N, "
         f"{a['belt_slab_slip']['5hN']:+.3f} at 5 h_N and "
         f"{a['belt_slab_slip']['uniform']:+.3f} in the uniform zone, where the layer has "
@@ -258,7 +297,71 @@ def markdown(results):
                        + f" | {b['wall_excess']:+.2f} |")
         out.append("")
     out.append(findings(by_name))
+    out.append(push_table(by_name))
     return "\n".join(out)
+
+
+def _push(r, station, layer):
+    return (r.get("pressure_push") or {}).get(station, {}).get(layer) or {
+        "zeroth_order": math.nan, "gradient": math.nan}
+
+
+def push_table(by_name):
+    """The pressure acceleration along the belt, split (pressure_push), and what it says."""
+    rows = []
+    for name, r in by_name.items():
+        for st in PUSH_STATIONS:
+            cells = []
+            for ly in PUSH_LAYERS:
+                v = _push(r, st, ly)
+                cells.append(f"{v['zeroth_order']:+.2f} / {v['gradient']:+.2f}")
+            rows.append(f"| {_label(r)} | {st} | " + " | ".join(cells) + " |")
+    text = ("\nThe pressure acceleration along the belt (+ toward the tip, in g sin(theta), "
+            "mean per particle over the frames), split as the solver's symmetric form "
+            "-sum m (P_a + P_b) / (rho_a rho_b) grad W allows: the zeroth-order part "
+            "-2 P_a sum m / (rho_a rho_b) grad W, which vanishes in the continuum and on a "
+            "full lattice, and the gradient part -sum m (P_b - P_a) / (rho_a rho_b) grad W, "
+            "SPH's estimate of -grad P / rho; at the stations "
+            + ", ".join(f"{k} = {lo:g}-{hi:g} h_N" for k, (lo, hi) in PUSH_STATIONS.items())
+            + " behind the tip, by layer (first: z < dp; second and third: dp-3 dp; deeper). "
+            "In lubrication the pressure acceleration is -g cos(theta) dh/dx, the same at "
+            "every depth.\n\n"
+            "| run | station | first layer: zeroth-order / gradient | second and third | "
+            "deeper |\n|---|---|---|---|---|\n" + "\n".join(rows) + "\n")
+    a, b = by_name.get("n20"), by_name.get("n10")
+    if a is None or b is None:
+        return text
+    f20, f10 = _push(a, "1hN", "first"), _push(b, "1hN", "first")
+    d20 = _push(a, "1hN", "deeper")
+    u20, u10 = _push(a, "uniform", "first"), _push(b, "uniform", "first")
+    e20, e10 = f20["defect"], f10["defect"]
+    eu20, eu10 = u20["defect"], _push(b, "uniform", "first")["defect"]
+    text += (
+        "\nWhat pushes the first layer. At 1 h_N the first layer's gradient part is "
+        f"{f20['gradient']:+.2f} (h_N/dp = 20; {f10['gradient']:+.2f} at 10), near the "
+        f"deeper fluid's {d20['gradient']:+.2f}, as lubrication has it; its zeroth-order "
+        f"part adds {f20['zeroth_order']:+.2f} ({f10['zeroth_order']:+.2f}) toward the "
+        f"tip, and {u20['zeroth_order']:+.2f} ({u10['zeroth_order']:+.2f}) in the uniform "
+        "zone. It is P_a times the arrangement's defect, -dp sum (m / rho_b) dW/dx_a, which "
+        "vanishes on a full lattice; for the first layer it is "
+        f"{e20:+.4f} at 1 h_N and {eu20:+.4f} in the uniform zone at h_N/dp = 20 "
+        f"({e10:+.4f} and {eu10:+.4f} at 10): the same at both resolutions, set by how the "
+        "sheared, thinned layer is arranged, not by dp. In units of g sin(theta) the defect "
+        "is multiplied by 2 P_a / (rho g sin(theta) dp), about twice the depth in dp over "
+        "tan(theta) (~150 at 1 h_N for h_N/dp = 20), so the push grows as 1/dp; the "
+        "belt's viscous hold on a layer dp thick grows as 1/dp^2, so the slip it takes to "
+        "hold the layer falls as dp (here "
+        f"{b['belt_slab_slip']['1hN'] / a['belt_slab_slip']['1hN']:.1f} times from "
+        "h_N/dp = 10 to 20): a first-order error, as the settled 1 h_N error's order "
+        "(section above) is. The same term is what spreads SPH particles evenly, so it "
+        "cannot simply be dropped: the solver with the difference form (P_b - P_a) between "
+        "fluid particles (scratch, h_N/dp = 10) went unstable within 500 steps, and within "
+        "800 with Lind shifting (truncated, divergence_taylor), particles pairing until "
+        "their density left rho0 (1 +/- 0.3). The shifting that fills the tip's gaps "
+        "(`surface`) takes the first layer's zeroth-order part to "
+        f"{_push(by_name.get('n10_lind_surface_taylor', {}), '1hN', 'first')['zeroth_order']:+.2f}"
+        " at 1 h_N (h_N/dp = 10), and with it the slip (table above).\n")
+    return text
 
 
 def nose_record(name, run):
