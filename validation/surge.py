@@ -129,15 +129,6 @@ VARIANTS = {
 }
 
 
-# figures of variants run before runs were archived (2026-12-22), as the report of the
-# commit given printed them; shown, so labelled, until the variant is run again
-UNARCHIVED = {
-    "n20_laminar": ("b035ecf", ["0.73 %", "run before the probe", "1.14 / 1.69 / 5.04 %",
-                                "1.33 / 4.03 %", "3.82 %",
-                                "-0.0042", "19.73"]),
-}
-
-
 def variant(name, run, threads=1):
     """The summary of VARIANTS[name] (run, or continued from its checkpoint, when `run`,
     on `threads`), or None when it has not completed."""
@@ -426,12 +417,12 @@ def tip_finding(checks, runs, done, series=None, after=None, probes=None):
         lam = done.get("n10_laminar")
         plain = ""
         if lam is not None and 10 in checks:
-            # the plain operator at 20: its run, or the figure of the report that ran it
+            # the plain operator at 20, once its run has completed
             lam20 = done.get("n20_laminar")
-            at20 = (record(lam20)["tip_reference"]["1hN"]["sph_vs_ns"] if lam20 is not None
-                    else float(UNARCHIVED["n20_laminar"][1][3].split("/")[1].strip(" %")) / 100)
-            plain = (f", {record(lam)['tip_reference']['1hN']['sph_vs_ns'] / at20:.1f} times "
-                     "with the plain operator")
+            if lam20 is not None:
+                at20 = record(lam20)["tip_reference"]["1hN"]["sph_vs_ns"]
+                plain = (f", {record(lam)['tip_reference']['1hN']['sph_vs_ns'] / at20:.1f} "
+                         "times with the plain operator")
 
         def change(e, a, b):
             if e[b] < e[a]:
@@ -935,12 +926,7 @@ def main():
         v = done[name] = variant(name, args.variants, args.threads)
         if v is None:
             settings = ", ".join(f"{k}={x}" for k, x in sets.items())
-            if name in UNARCHIVED:
-                code, row = UNARCHIVED[name]
-                variant_rows.append([f"{name} (report of {code}, run not kept)", settings]
-                                    + row)
-            else:
-                variant_rows.append([name, settings, "not run yet"] + [""] * 6)
+            variant_rows.append([name, settings, "not run yet"] + [""] * 6)
             continue
         variant_recs[name] = record(v)
         c = variant_recs[name]["tip_reference"]
