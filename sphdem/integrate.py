@@ -19,7 +19,7 @@ from numba import njit, prange
 
 from .kernels import wendland_alpha, wendland_f
 from .kinds import WALL_DBC
-from .neighbours import point_xyz, run_buffers, stencil_runs
+from .neighbours import fluid_within, point_xyz, run_buffers, stencil_runs
 
 
 @njit(cache=True, parallel=True)
@@ -304,7 +304,6 @@ def surface_band_div(pos, divr, surface_div, reach, st, fluid_start, bounds, ban
     particle (the near-surface region of Sun et al. 2017, CMAME 315:25, left unshifted
     rather than projected)."""
     dim = pos.shape[1]
-    iz = dim - 1
     reach2 = reach * reach
     for c in prange(bounds.size - 1):
         cell_lo, cell_hi, run_shift = run_buffers()
@@ -313,21 +312,9 @@ def surface_band_div(pos, divr, surface_div, reach, st, fluid_start, bounds, ban
             if divr[i] < surface_div:
                 continue
             x, y, z = point_xyz(pos[i], dim)
-            nr = stencil_runs(x, y, z, st, cell_lo, cell_hi, run_shift)
-            for r in range(nr):
-                found = False
-                for j in range(fluid_start[cell_lo[r]], fluid_start[cell_hi[r]]):
-                    if divr[j] >= surface_div:
-                        continue
-                    dx = x - pos[j, 0] - run_shift[r, 0]
-                    dz = z - pos[j, iz] - run_shift[r, 2]
-                    dy = (y - pos[j, 1] - run_shift[r, 1]) if dim == 3 else 0.0
-                    if dx * dx + dy * dy + dz * dz < reach2:
-                        found = True
-                        break
-                if found:
-                    band_div[i] = 0.0
-                    break
+            if fluid_within(x, y, z, pos, st, fluid_start, reach2, cell_lo, cell_hi,
+                            run_shift, divr, surface_div):
+                band_div[i] = 0.0
 
 
 @njit(cache=True, inline="always")

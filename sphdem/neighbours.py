@@ -194,6 +194,27 @@ def point_xyz(p, dim):
     return p[0], 0.0, p[1]
 
 
+@njit(cache=True, inline="always")
+def fluid_within(x, y, z, pos, st, fluid_start, reach2, cell_lo, cell_hi, run_shift,
+                 divr, below):
+    """Whether a fluid particle (any periodic image) lies closer than sqrt(reach2) to
+    (x, y, z); with divr given (not None), only those with divr[j] < below count. The
+    buffers are run_buffers()'s, reused by the caller."""
+    dim = pos.shape[1]
+    iz = dim - 1
+    nr = stencil_runs(x, y, z, st, cell_lo, cell_hi, run_shift)
+    for r in range(nr):
+        for j in range(fluid_start[cell_lo[r]], fluid_start[cell_hi[r]]):
+            if divr is not None and divr[j] >= below:
+                continue
+            dx = x - pos[j, 0] - run_shift[r, 0]
+            dz = z - pos[j, iz] - run_shift[r, 2]
+            dy = (y - pos[j, 1] - run_shift[r, 1]) if dim == 3 else 0.0
+            if dx * dx + dy * dy + dz * dz < reach2:
+                return True
+    return False
+
+
 # -- sorting -------------------------------------------------------------------------------
 
 @njit(cache=True, inline="always")
@@ -315,26 +336,13 @@ def mark_solids_near_fluid(pos, n_fluid, st, fluid_start, reach, bounds, near):
     """near[s] = 1 where solid particle n_fluid + s has a fluid particle (any periodic
     image) closer than `reach`; early exit at the first one found."""
     dim = pos.shape[1]
-    iz = dim - 1
     reach2 = reach * reach
     for c in prange(bounds.size - 1):
         cell_lo, cell_hi, run_shift = run_buffers()
         for s in range(bounds[c], bounds[c + 1]):
-            b = n_fluid + s
-            x, y, z = point_xyz(pos[b], dim)
-            nr = stencil_runs(x, y, z, st, cell_lo, cell_hi, run_shift)
-            found = 0
-            for r in range(nr):
-                for j in range(fluid_start[cell_lo[r]], fluid_start[cell_hi[r]]):
-                    dx = x - pos[j, 0] - run_shift[r, 0]
-                    dz = z - pos[j, iz] - run_shift[r, 2]
-                    dy = (y - pos[j, 1] - run_shift[r, 1]) if dim == 3 else 0.0
-                    if dx * dx + dy * dy + dz * dz < reach2:
-                        found = 1
-                        break
-                if found:
-                    break
-            near[s] = found
+            x, y, z = point_xyz(pos[n_fluid + s], dim)
+            near[s] = 1 if fluid_within(x, y, z, pos, st, fluid_start, reach2, cell_lo,
+                                        cell_hi, run_shift, None, 0.0) else 0
 
 
 @njit(cache=True)
