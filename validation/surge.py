@@ -203,6 +203,14 @@ def record(s):
         with open(path, "w") as f:
             json.dump(rec, f)
         archive_run(s["dir"])
+    # the probe's windows, kept here because a long run's probe file can be too large for
+    # the archive (run_archive.ARCHIVE_LIMIT)
+    if "windows" not in rec and os.path.exists(os.path.join(s["dir"], "probes",
+                                                            "behind_tip.csv")):
+        rec["windows"] = probe_series(s)
+        with open(path, "w") as f:
+            json.dump(rec, f)
+        archive_run(s["dir"])
     if "tip_reference_probe" not in rec and "profiles_averaged" in s:
         rec["tip_reference_probe"] = probe_check(s)
         with open(path, "w") as f:
@@ -655,11 +663,17 @@ def windows_finding(windows, quadratic=None):
             trend += (f"; at the last order it would reach the 3 % target near h_N/dp = "
                       f"{at:.0f}" + (", which no run to t = 60 has checked yet"
                                       if at > ns[-1] else ""))
+        met = [n for n in ns if settled[n] <= 3.0]
+        if met:
+            trend += (f"; settled, the 3 % target is met from h_N/dp = {met[0]} "
+                      f"({settled[met[0]]:.2f} %), not at the target's h_N/dp = 20")
         trend += "."
     return ("The windows separate two errors at 1 h_N. " + "; ".join(parts) + ". The slip "
             "at the belt is there from the first window and stays: a resolution error"
             f"{order} of the layer next to the belt, which the fluid rolling over the tip "
-            "lays down thinned out (next section); the slab at the belt in "
+            "lays down thinned out and the pressure term's zeroth-order part pushes toward "
+            "the tip, a push the belt holds only with a slip that falls as dp (next "
+            "section); the slab at the belt in "
             "the h_N/dp = 40 run's along-the-surge table above is smaller again, and "
             "neither the quadratic wall image ("
             + (f"n20_quadratic: {quadratic['1hN']['sph'][0] - quadratic['1hN']['ns'][0]:+.3f} "
@@ -961,8 +975,9 @@ def main():
         savefig(fig, "surge_tip_time.png")
 
     # the same from the probe: windows of 3 h_N / U_b, every sample (runs made with it)
-    windows = {f"h_N/dp = {n}": probe_series(s) for n, s in runs.items()}
-    windows.update({name: probe_series(v) for name, v in done.items() if v is not None})
+    windows = {f"h_N/dp = {n}": record(s).get("windows", []) for n, s in runs.items()}
+    windows.update({name: record(v).get("windows", []) for name, v in done.items()
+                    if v is not None})
     windows = {k: w for k, w in windows.items() if w}
     window_rows = [[name, f"{r['t_adv']:.0f}-{r['t_adv'] + 3:.0f}", r["samples"]]
                    + [f"{100 * r[k]['rmse']:.2f} %" for k in ("uniform", "5hN", "1hN")]
