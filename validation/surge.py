@@ -666,7 +666,8 @@ def windows_finding(windows, quadratic=None):
         met = [n for n in ns if settled[n] <= 3.0]
         if met:
             trend += (f"; settled, the 3 % target is met from h_N/dp = {met[0]} "
-                      f"({settled[met[0]]:.2f} %), not at the target's h_N/dp = 20")
+                      f"({settled[met[0]]:.2f} %)"
+                      + (", not at the target's h_N/dp = 20" if met[0] > 20 else ""))
         trend += "."
     return ("The windows separate two errors at 1 h_N. " + "; ".join(parts) + ". The slip "
             "at the belt is there from the first window and stays: a resolution error"
