@@ -303,7 +303,7 @@ def markdown(results):
 
 def _push(r, station, layer):
     return (r.get("pressure_push") or {}).get(station, {}).get(layer) or {
-        "zeroth_order": math.nan, "gradient": math.nan}
+        "zeroth_order": math.nan, "gradient": math.nan, "defect": math.nan}
 
 
 def push_table(by_name):
@@ -335,7 +335,7 @@ def push_table(by_name):
     d20 = _push(a, "1hN", "deeper")
     u20, u10 = _push(a, "uniform", "first"), _push(b, "uniform", "first")
     e20, e10 = f20["defect"], f10["defect"]
-    eu20, eu10 = u20["defect"], _push(b, "uniform", "first")["defect"]
+    eu20, eu10 = u20["defect"], u10["defect"]
     text += (
         "\nWhat pushes the first layer. At 1 h_N the first layer's gradient part is "
         f"{f20['gradient']:+.2f} (h_N/dp = 20; {f10['gradient']:+.2f} at 10), near the "
@@ -352,12 +352,13 @@ def push_table(by_name):
         "belt's viscous hold on a layer dp thick grows as 1/dp^2, so the slip it takes to "
         "hold the layer falls as dp (here "
         f"{b['belt_slab_slip']['1hN'] / a['belt_slab_slip']['1hN']:.1f} times from "
-        "h_N/dp = 10 to 20): a first-order error, as the settled 1 h_N error's order "
-        "(section above) is. The same term is what spreads SPH particles evenly, so it "
+        "h_N/dp = 10 to 20): a first-order error, as the settled 1 h_N error is from "
+        "h_N/dp = 10 to 20 (section above; its order falls beyond, where the upper "
+        "profile's lag takes over). The same term is what spreads SPH particles evenly, so it "
         "cannot simply be dropped: the solver with the difference form (P_b - P_a) between "
         "fluid particles (scratch, h_N/dp = 10) went unstable within 500 steps, and within "
-        "800 with Lind shifting (truncated, divergence_taylor), particles pairing until "
-        "their density left rho0 (1 +/- 0.3). Capping the pressure that the zeroth-order "
+        "800 with Lind shifting (truncated, divergence_taylor), a particle's density "
+        "leaving rho0 (1 +/- 0.3) near the bed or the surface. Capping the pressure that the zeroth-order "
         "part multiplies, -sum m (P_b - P_a + 2 min(P_a, P_cap)) / (rho_a rho_b) grad W "
         "for every pair of a fluid particle (scratch, h_N/dp = 10, P_cap = 40 Pa, about "
         "2 dp of head): stable, but the arrangement loses what evened it (the first "
