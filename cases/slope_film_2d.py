@@ -51,6 +51,7 @@ from scipy.spatial import cKDTree
 
 from sphdem import Box, Fluid, Scene, Tank
 from sphdem.fluid.eos import tait_pressure
+from sphdem.fluid.interaction import HYDROSTATIC_PART
 from sphdem.geometry import SceneError
 from sphdem.kernels import wendland_alpha
 
@@ -167,7 +168,7 @@ def evaluate(run):
     slope = float(np.polyfit(x[mid], pr[mid] - pref[mid], 1)[0]) / (rho0 * ga)
     hg = np.asarray(prm.gravity if prm.ddt_gravity is None else prm.ddt_gravity, float)
     # only the Fourtakas forms subtract a hydrostatic part
-    hg = hg if prm.diffusion in ("fourtakas", "fourtakas_local") else np.zeros(2)
+    hg = hg if prm.diffusion in HYDROSTATIC_PART else np.zeros(2)
     d = ddt_rate(pos, rho, run.fluid("mass"), prm.h, prm.c0, rho0, prm.tait_b, prm.gamma,
                  prm.delta_phi, hg) / rho0
     near_end = (x < (1 + p["ends"]) * hn) | (x > lf - (1 + p["ends"]) * hn)

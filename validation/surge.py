@@ -164,6 +164,13 @@ STATIONS = {"5hN": 5.0, "1hN": 1.0}      # distances behind the tip, in h_N
 ALONG = {f"{d:g}": d for d in (0.5, 1, 1.5, 2, 3, 5, 8)}   # the error along the surge
 
 
+def _save_record(rec, path, s):
+    """Writes run s's record to `path` and archives the run (what record() adds to it)."""
+    with open(path, "w") as f:
+        json.dump(rec, f)
+    archive_run(s["dir"])
+
+
 def record(s):
     """What the report needs from the run's frames, which validation/archive/ does not
     keep: the time-averaged profiles against Navier-Stokes at STATIONS and ALONG the surge
@@ -175,18 +182,14 @@ def record(s):
         rec = {"tip_reference": {k: check[k] for k in ("frames", *STATIONS)},
                "along": {k: check[k] for k in ("frames", *ALONG)},
                "last_frame": last_frame_stations(s)}
-        with open(path, "w") as f:
-            json.dump(rec, f)
-        archive_run(s["dir"])
+        _save_record(rec, path, s)
     with open(path) as f:
         rec = json.load(f)
     if "tip_reference_laplacian" not in rec and glob.glob(os.path.join(s["dir"], "frames",
                                                                       "*.h5")):
         check = front_check(s, STATIONS, viscous_form="laplacian")
         rec["tip_reference_laplacian"] = {k: check[k] for k in STATIONS}
-        with open(path, "w") as f:
-            json.dump(rec, f)
-        archive_run(s["dir"])
+        _save_record(rec, path, s)
     frames = sorted(glob.glob(os.path.join(s["dir"], "frames", "*.h5")))
     if "by_frame" not in rec and frames:
         after_startup = frames[2:]
@@ -195,27 +198,19 @@ def record(s):
         # period, so that runs compare over one window
         check = front_check(s, STATIONS, paths=after_startup)
         rec["after_startup"] = {k: check[k] for k in ("frames", *STATIONS)}
-        with open(path, "w") as f:
-            json.dump(rec, f)
-        archive_run(s["dir"])
+        _save_record(rec, path, s)
     if "volume" not in rec and frames:
         rec["volume"] = volume_series(s, frames)
-        with open(path, "w") as f:
-            json.dump(rec, f)
-        archive_run(s["dir"])
+        _save_record(rec, path, s)
     # the probe's windows, kept here because a long run's probe file can be too large for
     # the archive (run_archive.ARCHIVE_LIMIT)
     if "windows" not in rec and os.path.exists(os.path.join(s["dir"], "probes",
                                                             "behind_tip.csv")):
         rec["windows"] = probe_series(s)
-        with open(path, "w") as f:
-            json.dump(rec, f)
-        archive_run(s["dir"])
+        _save_record(rec, path, s)
     if "tip_reference_probe" not in rec and "profiles_averaged" in s:
         rec["tip_reference_probe"] = probe_check(s)
-        with open(path, "w") as f:
-            json.dump(rec, f)
-        archive_run(s["dir"])
+        _save_record(rec, path, s)
     return rec
 
 
@@ -976,9 +971,8 @@ def main():
         savefig(fig, "surge_tip_time.png")
 
     # the same from the probe: windows of 3 h_N / U_b, every sample (runs made with it)
-    windows = {f"h_N/dp = {n}": record(s).get("windows", []) for n, s in runs.items()}
-    windows.update({name: record(v).get("windows", []) for name, v in done.items()
-                    if v is not None})
+    windows = {f"h_N/dp = {n}": rec.get("windows", []) for n, rec in records.items()}
+    windows.update({name: rec.get("windows", []) for name, rec in variant_recs.items()})
     windows = {k: w for k, w in windows.items() if w}
     window_rows = [[name, f"{r['t_adv']:.0f}-{r['t_adv'] + 3:.0f}", r["samples"]]
                    + [f"{100 * r[k]['rmse']:.2f} %" for k in ("uniform", "5hN", "1hN")]

@@ -39,6 +39,8 @@ import h5py
 import numpy as np
 from scipy.spatial import cKDTree
 
+from sphdem.kernels import wendland_alpha
+
 import surge
 from common import REPORT, ROOT
 from run_archive import archive_run, restore_runs
@@ -64,7 +66,7 @@ PUSH_LAYERS = {"first": (0, 1), "second and third": (1, 3), "deeper": (3, math.i
 def kernel_sum(dist, h):
     """sum of W over the distances to neighbours (Wendland C2, 2D)."""
     q = dist / h
-    w = 7.0 / (4.0 * math.pi * h * h) * (1 - 0.5 * q) ** 4 * (2 * q + 1)
+    w = wendland_alpha(h, 2) * (1 - 0.5 * q) ** 4 * (2 * q + 1)
     return w[q < 2].sum()
 
 
@@ -81,7 +83,7 @@ def pressure_push(a, pos, rho, press, tree, h, dp, mass):
     nb = nb[nb != a]
     r = pos[a] - pos[nb]
     q = np.hypot(r[:, 0], r[:, 1]) / h
-    grad_factor = -5 * 7 / (4 * math.pi * h ** 4) * (1 - 0.5 * q) ** 3
+    grad_factor = -5 * wendland_alpha(h, 2) / h ** 2 * (1 - 0.5 * q) ** 3   # wendland_f
     c = mass / (rho[a] * rho[nb]) * grad_factor * r[:, 0]
     return (-2 * press[a] * c.sum(), -((press[nb] - press[a]) * c).sum(),
             -rho[a] * dp * c.sum())
