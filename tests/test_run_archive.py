@@ -90,3 +90,18 @@ def test_an_unfinished_run_is_carried_and_leaves_the_archive_when_complete(place
     assert kept == ["probes/front.csv", "summary.json"]
     with pytest.raises(ValueError, match="completed"):
         run_archive.carry_run(str(run))
+
+
+def test_a_rewrite_that_drops_stored_entries_is_refused(tmp_path, monkeypatch):
+    """A section whose runs were lost before the archive existed keeps its figures: the
+    rewrite stops, naming the entries it would drop, unless told to go on."""
+    monkeypatch.setattr(run_archive, "REPORT", str(tmp_path))
+    (tmp_path / "suspension.json").write_text(json.dumps(
+        {"d8": {"by_phi": {"0.2": {"mu_r": 1.5}}}, "d16": {}}))
+    run_archive.refuse_to_drop("suspension", {"d8": {"by_phi": {"0.2": {"mu_r": 1.49}}}})
+    for new in ({"d8": {}}, {"d16": {"by_phi": {"0.4": {"mu_r": 2.9}}}}):
+        with pytest.raises(SystemExit) as lost:
+            run_archive.refuse_to_drop("suspension", new, rerun="--levels d8")
+        assert "holds d8," in str(lost.value) and "(--levels d8)" in str(lost.value)
+    run_archive.refuse_to_drop("suspension", {}, allow=True)
+    run_archive.refuse_to_drop("debris", {})          # no stored section: nothing to lose

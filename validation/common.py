@@ -17,7 +17,7 @@ import matplotlib.pyplot as plt  # noqa: E402,F401
 from sphdem.case import load_case  # noqa: E402
 from sphdem.run import run_case  # noqa: E402
 from sphdem.stepper import SimulationUnstable  # noqa: E402
-from run_archive import archive_run, restore_runs  # noqa: E402,F401
+from run_archive import archive_run, refuse_to_drop, restore_runs  # noqa: E402,F401
 
 _cache = {}
 

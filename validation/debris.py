@@ -19,8 +19,8 @@ import os
 
 import numpy as np
 
-from common import (ROOT, code_version, completed_runs, plt, restore_runs, savefig, table,
-                    write_section)
+from common import (ROOT, code_version, completed_runs, plt, refuse_to_drop, restore_runs,
+                    savefig, table, write_section)
 
 CASE = os.path.join(ROOT, "cases", "debris_surge_2d.py")
 RUNS_DIR = os.path.join(ROOT, "validation", "runs", "debris")
@@ -177,6 +177,8 @@ def main():
     ap.add_argument("--set", action="append", default=[], help="extra case overrides")
     ap.add_argument("--sensitivity", action="store_true",
                     help="also run the friction sensitivity (SENSITIVITY)")
+    ap.add_argument("--allow-lost", action="store_true",
+                    help="write the section even if it loses runs that are gone")
     args = ap.parse_args()
     if not args.report_only:
         from sphdem.sweep import sweep
@@ -189,6 +191,8 @@ def main():
                 sweep(CASE, [f"phi={SENSITIVITY_PHI}", *sets],
                       os.path.join(SENSITIVITY_DIR, name), workers=args.workers)
     runs = load()
+    refuse_to_drop("debris", {f"phi={s['params']['phi']}": s for s in runs}, args.allow_lost,
+                   "python validation/debris.py --phi PHI")
     rows = []
     for s in runs:
         rows.append([f"{s['params']['phi']:.1f}", s["n_boulders"], f"{s['phi_slug']:.3f}",

@@ -7,12 +7,14 @@ leave unfinished is carried the same way (`python validation/run_archive.py --ca
 its checkpoint, frames and probes), restored where it stopped and continued; its carried
 state leaves the archive once it completes."""
 import glob
+import json
 import os
 import shutil
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 RUNS_ROOT = os.path.join(ROOT, "validation", "runs")
 ARCHIVE = os.path.join(ROOT, "validation", "archive")
+REPORT = os.path.join(ROOT, "validation", "report")
 ARCHIVED = ("summary.json", "run_info.json", "record.json", "probes/*.csv", "grains.h5")
 ARCHIVE_LIMIT = 4_000_000      # bytes: larger files are not kept (say so)
 CARRIED = ("checkpoint.h5", "frames/*.h5", "frames.xdmf", "probes/*.csv", "run_info.json")
@@ -93,6 +95,26 @@ def restore_runs(folder):
         print(f"  restored {len(restored)} run(s) of {os.path.relpath(folder, ROOT)} from "
               "validation/archive/", flush=True)
     return restored
+
+
+def refuse_to_drop(name, data, allow=False, rerun=""):
+    """Stop before a section's rewrite drops entries whose runs are gone: the runs of the
+    sweeps made before validation/archive/ existed (2026-12-22) are kept nowhere but in
+    the committed report, so rebuilding it without them would erase their figures.
+    `data`: the new {entry: stats}; an entry of report/<name>.json with stats that `data`
+    has empty or lacks is lost. `allow`: write anyway (the script's --allow-lost)."""
+    path = os.path.join(REPORT, f"{name}.json")
+    if allow or not os.path.exists(path):
+        return
+    with open(path) as f:
+        stored = json.load(f)
+    lost = [k for k, v in stored.items() if v and not data.get(k)]
+    if lost:
+        raise SystemExit(
+            f"{name}: the report holds {', '.join(lost)}, whose runs are neither in "
+            f"validation/runs/ nor in validation/archive/; rewriting report/{name}.md now "
+            f"would drop them. Re-run them first{' (' + rerun + ')' if rerun else ''}, or "
+            "pass --allow-lost to write the section without them.")
 
 
 if __name__ == "__main__":

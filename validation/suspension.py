@@ -25,8 +25,8 @@ import os
 
 import numpy as np
 
-from common import (ROOT, code_version, completed_runs, plt, restore_runs, savefig, table,
-                    write_section)
+from common import (ROOT, code_version, completed_runs, plt, refuse_to_drop, restore_runs,
+                    savefig, table, write_section)
 from sphdem.analytic import confined_krieger_dougherty, krieger_dougherty
 
 CASE = os.path.join(ROOT, "cases", "suspension_poiseuille_2d.py")
@@ -363,6 +363,8 @@ def main():
     ap.add_argument("--levels", default="d6,d8,d16")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--report-only", action="store_true")
+    ap.add_argument("--allow-lost", action="store_true",
+                    help="write the section even if it loses levels whose runs are gone")
     args = ap.parse_args()
     levels = [lv for lv in args.levels.split(",") if lv]
     if not args.report_only:
@@ -374,6 +376,8 @@ def main():
         md, st = level_section(level, data)
         sections.append(md)
         stats[level] = (data, st)
+    refuse_to_drop("suspension", {lv: st for lv, (_, st) in stats.items()}, args.allow_lost,
+                   "python validation/suspension.py --levels LEVEL")
     figs = plots(stats)
     head = [
         "# Suspension viscosity (2D disks, Krieger-Dougherty)\n",
