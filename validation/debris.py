@@ -19,8 +19,8 @@ import os
 
 import numpy as np
 
-from common import (ROOT, code_version, completed_runs, plt, refuse_to_drop, restore_runs,
-                    savefig, table, write_section)
+from common import (ROOT, archive_run, code_version, completed_runs, plt, refuse_to_drop,
+                    restore_runs, savefig, table, write_section)
 
 CASE = os.path.join(ROOT, "cases", "debris_surge_2d.py")
 RUNS_DIR = os.path.join(ROOT, "validation", "runs", "debris")
@@ -83,19 +83,30 @@ def figures(runs):
 
 def boulders_on_bed(s):
     """Share of the boulder samples in the window whose bottom is within 0.1 dp of the
-    bed, and the boulders' mean downslope speed (from grains.h5)."""
+    bed, and the boulders' mean downslope speed: from grains.h5, kept in the run's
+    record.json (archived) since a run's grains.h5 can be over the archive's limit."""
+    record = os.path.join(s["dir"], "record.json")
+    path = os.path.join(s["dir"], "grains.h5")
+    if not os.path.exists(path):
+        with open(record) as f:
+            r = json.load(f)
+        return r["boulders_on_bed"], r["boulder_speed"]
     import h5py
 
     from common import case
     mod = case("debris_surge_2d")
     p = s["params"]
-    with h5py.File(os.path.join(s["dir"], "grains.h5"), "r") as f:
+    with h5py.File(path, "r") as f:
         window = f["time"][:] >= p["t_avg"]
         z = f["centre"][:][window][:, :, 2]
         vx = f["vel"][:][window][:, :, 0]
     radii = mod.packing(p).radii
-    return (float(((z - radii[None, :]) < 0.1 * p["h0"] / p["n_depth"]).mean()),
-            float(vx.mean()))
+    on, v = (float(((z - radii[None, :]) < 0.1 * p["h0"] / p["n_depth"]).mean()),
+             float(vx.mean()))
+    with open(record, "w") as f:
+        json.dump({"boulders_on_bed": on, "boulder_speed": v}, f)
+    archive_run(s["dir"])
+    return on, v
 
 
 def findings(runs):
