@@ -105,3 +105,25 @@ def test_a_rewrite_that_drops_stored_entries_is_refused(tmp_path, monkeypatch):
         assert "holds d8," in str(lost.value) and "(--levels d8)" in str(lost.value)
     run_archive.refuse_to_drop("suspension", {}, allow=True)
     run_archive.refuse_to_drop("debris", {})          # no stored section: nothing to lose
+
+
+def test_levels_re_run_are_compared_with_the_stored_figures(tmp_path, monkeypatch):
+    """While a lost level keeps the section from being rewritten, the levels re-run are set
+    against the stored figures, with the change per phi and the levels still missing."""
+    import common
+    import suspension
+    for module in (run_archive, common, suspension):
+        monkeypatch.setattr(module, "REPORT", str(tmp_path))
+    row = dict(phi_placed=0.2, seeds=3, mu_r=1.5, mu_r_seed_std=0.05,
+               unresolved_gap_fraction=0.3, wall_seconds=300.0)
+    (tmp_path / "suspension.json").write_text(json.dumps(
+        {"d8": {"by_phi": {"0.2": row}}, "d8_long": {"by_phi": {"0.2": row}}}))
+    (tmp_path / "suspension.md").write_text("# Suspension\n\n(code abc1234); ...\n")
+    empty = ({"runs": [], "pure": None}, {})
+    stats = {lv: empty for lv in suspension.LEVELS}
+    stats["d8"] = ({"runs": [], "pure": None},
+                   {"by_phi": {0.2: dict(row, mu_r=1.65, wall_seconds=200.0)}})
+    suspension.rerun_check(stats)
+    text = (tmp_path / "suspension_rerun.md").read_text()
+    assert "code abc1234" in text and "d8_long not yet" in text
+    assert "| d8 | 0.200 | 3 / 3 | 1.500 ± 0.050 | 1.650 ± 0.050 | +10.0 % |" in text

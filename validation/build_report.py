@@ -5,7 +5,7 @@ from common import REPORT
 
 ORDER = ["cases", "convergence", "accuracy_vs_cost", "shifting", "dambreak_impact", "grains", "contacts", "surge",
          "surge_nose",
-         "suspension", "debris",
+         "suspension", "suspension_rerun", "debris",
          "failures"]
 
 if __name__ == "__main__":

@@ -97,18 +97,29 @@ def restore_runs(folder):
     return restored
 
 
+def stored_section(name):
+    """The committed report/<name>.json ({} if none)."""
+    path = os.path.join(REPORT, f"{name}.json")
+    if not os.path.exists(path):
+        return {}
+    with open(path) as f:
+        return json.load(f)
+
+
+def lost_entries(name, data):
+    """The entries of report/<name>.json with stats that the new `data` has empty or lacks."""
+    return [k for k, v in stored_section(name).items() if v and not data.get(k)]
+
+
 def refuse_to_drop(name, data, allow=False, rerun=""):
     """Stop before a section's rewrite drops entries whose runs are gone: the runs of the
     sweeps made before validation/archive/ existed (2026-12-22) are kept nowhere but in
     the committed report, so rebuilding it without them would erase their figures.
     `data`: the new {entry: stats}; an entry of report/<name>.json with stats that `data`
     has empty or lacks is lost. `allow`: write anyway (the script's --allow-lost)."""
-    path = os.path.join(REPORT, f"{name}.json")
-    if allow or not os.path.exists(path):
+    if allow:
         return
-    with open(path) as f:
-        stored = json.load(f)
-    lost = [k for k, v in stored.items() if v and not data.get(k)]
+    lost = lost_entries(name, data)
     if lost:
         raise SystemExit(
             f"{name}: the report holds {', '.join(lost)}, whose runs are neither in "

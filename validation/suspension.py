@@ -25,8 +25,9 @@ import os
 
 import numpy as np
 
-from common import (ROOT, code_version, completed_runs, plt, refuse_to_drop, restore_runs,
-                    savefig, table, write_section)
+from common import (REPORT, ROOT, code_version, completed_runs, plt, refuse_to_drop,
+                    restore_runs, savefig, table, write_section)
+from run_archive import lost_entries, stored_section
 from sphdem.analytic import confined_krieger_dougherty, krieger_dougherty
 
 CASE = os.path.join(ROOT, "cases", "suspension_poiseuille_2d.py")
@@ -275,6 +276,55 @@ def findings(stats):
     return "\n" + text
 
 
+def rerun_check(stats):
+    """report/suspension_rerun.md: the levels re-run at this code against the figures of the
+    committed section, kept while some of its levels' runs are gone (made before
+    validation/archive/ existed) and the section cannot be rewritten whole."""
+    import re
+    stored = stored_section("suspension")
+    with open(os.path.join(REPORT, "suspension.md")) as f:
+        old_code = (re.search(r"\(code ([0-9a-f]+(?:-dirty)?)\)", f.read()) or [None, "?"])[1]
+    rows, missing = [], []
+    for level in LEVELS:
+        old, (data, st) = stored.get(level) or {}, stats[level]
+        if not old:
+            continue
+        if not st:
+            missing.append(level)
+            continue
+        for phi, r in sorted(st["by_phi"].items()):
+            o = old["by_phi"].get(str(phi))
+            if o is None:
+                continue
+            rows.append([level, f"{r['phi_placed']:.3f}", f"{r['seeds']} / {o['seeds']}",
+                         f"{o['mu_r']:.3f} ± {o['mu_r_seed_std']:.3f}",
+                         f"{r['mu_r']:.3f} ± {r['mu_r_seed_std']:.3f}",
+                         f"{100 * (r['mu_r'] / o['mu_r'] - 1):+.1f} %",
+                         f"{o['unresolved_gap_fraction']:.2f} / {r['unresolved_gap_fraction']:.2f}",
+                         f"{o['wall_seconds']:.0f} / {r['wall_seconds']:.0f}"])
+    if not rows:
+        return
+    body = [
+        "## Suspension: the stored figures re-run at the current code\n",
+        f"`python validation/suspension.py --levels LEVEL` (code {code_version()}). The "
+        f"section above holds figures from code {old_code}, whose runs were made before "
+        "validation/archive/ existed and are gone; it is rewritten only once every level is "
+        "re-run (" + (", ".join(missing) + " not yet" if missing else "all are") + "). "
+        "Meanwhile each level re-run is compared here with the stored figures: a change "
+        "beyond the seeds' spread means the code has moved the physics, not chance.\n",
+        table(["level", "phi", "seeds (new / stored)", "mu_r stored", "mu_r re-run",
+               "change", "gaps < 2h stored / re-run", "wall s / run stored / re-run"], rows),
+    ]
+    pure = {lv: stats[lv][0]["pure"] for lv in LEVELS if stats[lv][0]["pure"]
+            and "pure" not in LEVELS[lv]}
+    if pure:
+        body.append("Pure fluid re-run: " + "; ".join(
+            f"{lv} U / U0 = {p['mean_velocity'] / p['mean_velocity_pure']:.4f} "
+            f"({p['wall_seconds']:.0f} s)" for lv, p in pure.items()) + ".\n")
+    write_section("suspension_rerun", "\n".join(body))
+    print("wrote", os.path.join(REPORT, "suspension_rerun.md"))
+
+
 def plots(levels):
     fig, ax = plt.subplots(1, 4, figsize=(20, 4.4))
     phi = np.linspace(0, 0.55, 100)
@@ -376,8 +426,14 @@ def main():
         md, st = level_section(level, data)
         sections.append(md)
         stats[level] = (data, st)
-    refuse_to_drop("suspension", {lv: st for lv, (_, st) in stats.items()}, args.allow_lost,
+    new = {lv: st for lv, (_, st) in stats.items()}
+    if lost_entries("suspension", new) and not args.allow_lost:
+        rerun_check(stats)       # what the levels re-run so far say of the stored figures
+    refuse_to_drop("suspension", new, args.allow_lost,
                    "python validation/suspension.py --levels LEVEL")
+    rerun_path = os.path.join(REPORT, "suspension_rerun.md")
+    if os.path.exists(rerun_path):      # every level re-run: the section supersedes it
+        os.remove(rerun_path)
     figs = plots(stats)
     head = [
         "# Suspension viscosity (2D disks, Krieger-Dougherty)\n",
