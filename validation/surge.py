@@ -689,6 +689,78 @@ def windows_finding(windows, quadratic=None):
             + ("; ".join(settle) + "." + trend + " " if settle else "not run yet. ") + "\n")
 
 
+def depth_budget(s, rec, early=(12.0, 18.0), late=51.0):
+    """The uniform depth's drift of a long run against the volume budget: the fluid's area
+    A = h_u (x_tip - L) + V_nose, with V_nose the area of the last L = depth_to behind the
+    tip (the behind_tip probe's depth columns), so that between two windows
+    dh_u = (dA - dV_nose - h_u dx_tip) / (x_tip - L). `rec`: the run's record (its probe
+    windows and frame-by-frame areas). Returns the figures of the windows from t U_b / h_N
+    = `early` and from `late` (the terms of dh_u, in h_N), or None."""
+    windows = rec.get("windows", [])
+    a = [r for r in windows if early[0] <= r["t_adv"] < early[1]]
+    b = [r for r in windows if r["t_adv"] >= late]
+    if not a or not b:
+        return None
+    hn, ub = s["h_N"], s["U_b"]
+    fr = np.genfromtxt(os.path.join(s["dir"], "probes", "front.csv"), delimiter=",",
+                       names=True)
+    t, x = fr["t"] * ub / hn, fr["value"] / hn
+    xa, xb = x[(t >= early[0]) & (t < early[1])].mean(), x[t >= late].mean()
+    ha = np.mean([r["uniform"]["depth"] for r in a])
+    hb = np.mean([r["uniform"]["depth"] for r in b])
+    nose_len = 0.5 * s["params"]["length"]          # the case's depth_to, in h_N
+    span = 0.5 * (xa + xb) - nose_len
+    area = lambda sel: np.mean([v["area"] for v in rec.get("volume", []) if sel(v["t_adv"])]
+                               or [np.nan])
+    d_area = area(lambda t_: t_ >= late) - area(lambda t_: early[0] <= t_ <= early[1])
+    out = {"x_tip": (float(xa), float(xb)), "h_u": (float(ha), float(hb)),
+           "from_tip": float(-ha * (xb - xa) / span),
+           "from_area": float(d_area / span) if np.isfinite(d_area) else 0.0,
+           "from_nose": None, "nose_len": nose_len}
+    path = os.path.join(s["dir"], "probes", "behind_tip.csv")
+    if os.path.exists(path):
+        data = np.genfromtxt(path, delimiter=",", names=True)
+        cols = [k for k in data.dtype.names if k.startswith("depth_")]
+        tp = data["t"] * ub / hn
+        vol = np.nansum([data[k] for k in cols], axis=0) / hn * (nose_len / len(cols))
+        ka, kb = (tp >= early[0]) & (tp < early[1]), tp >= late
+        if ka.any() and kb.any():        # the archived probe of n40_long stops at t = 24
+            out["from_nose"] = float(-(vol[kb].mean() - vol[ka].mean()) / span)
+    return out
+
+
+def depth_budget_finding(done, recs):
+    """The report's reading of the long runs' uniform depth drift (depth_budget)."""
+    parts = []
+    for name, s in done.items():
+        b = s and depth_budget(s, recs.get(name, {}))
+        if not b:
+            continue
+        (xa, xb), (ha, hb) = b["x_tip"], b["h_u"]
+        total = b["from_tip"] + b["from_area"] + (b["from_nose"] or 0.0)
+        parts.append(
+            f"{name}: uniform depth {ha:.4f} -> {hb:.4f} h_N ({100 * (hb - ha):+.2f} %), "
+            f"the budget {100 * total:+.2f} %: the tip {xa:.2f} -> {xb:.2f} h_N "
+            f"({100 * b['from_tip']:+.2f} %), the fluid's area ({100 * b['from_area']:+.2f} %)"
+            + (f", the nose's ({100 * b['from_nose']:+.2f} %)" if b["from_nose"] is not None
+               else ", the nose's not known (its probe is not kept to the end)"))
+    if not parts:
+        return ""
+    return ("Where the long runs' uniform depth goes: the fluid's area is h_u (x_tip - L) + "
+            "V_nose (V_nose the area of the last L = 15 h_N behind the tip, from the probe's "
+            "depth columns), so between t U_b / h_N = 12-18 and 51-60 the change of h_u is "
+            "what the tip's move, the area's change (the volume table below) and the nose's give, "
+            "each divided by the uniform zone's length: " + "; ".join(parts) + ". From "
+            "h_N/dp = 20 the drift is the tip creeping upstream (the front speed of -0.01 "
+            "to -0.02 U_b above, faster the finer) while the area and the nose hold: the "
+            "fluid the tip gives up goes into the uniform zone. It is no error of the "
+            "uniform flow (its profile's error stays under 2.3 % of U_b from h_N/dp = 20 on, in the "
+            "windows table, while it flows at the depth it has): what moves the tip is the "
+            "nose's balance (the slip at the belt against the lagging top slab). At "
+            "h_N/dp = 10 the tip stays and the fluid's area shrinks instead (the geometric "
+            "compaction of the volume table), all of it from the nose.\n")
+
+
 def diffusion_finding(done, runs, recs):
     """The report's reading of the Fourtakas term's hydrostatic part taken at the pair's
     pressure level (VARIANTS *_fourtakas_local) against the levels run with the paper's
@@ -1104,6 +1176,7 @@ def main():
                window_rows) + "\n\n![tip in windows](surge_tip_windows.png)\n")
         if window_rows else "No run made with the probe yet.\n",
         windows_finding(windows, variant_recs.get("n20_quadratic", {}).get("tip_reference")),
+        depth_budget_finding(done, variant_recs),
         "Other settings of the same surge (`--variants` runs the missing ones into "
         "validation/runs/surge_variants/; 'against Navier-Stokes' as above, time-averaged):\n",
         table(["variant", "settings", "uniform depth error",
