@@ -58,6 +58,18 @@ def test_archive_then_restore_round_trip(places):
     assert run_archive.restore_runs(str(back)) == [str(back)]
 
 
+def test_a_report_keeps_only_the_files_it_names(places):
+    runs, archive = places
+    run_archive.ARCHIVE_LIMIT = 10_000          # grains.h5 would fit
+    make_run(runs / "suspension" / "d8" / "phi=0.2_seed=1")
+    kept = tuple(k for k in run_archive.ARCHIVED if k != "grains.h5")
+    names = lambda copied: sorted(os.path.basename(c) for c in copied)
+    assert names(run_archive.archive_run(str(runs / "suspension" / "d8" / "phi=0.2_seed=1"),
+                                         kept)) == ["front.csv", "summary.json"]
+    make_run(runs / "grains" / "spin")
+    assert "grains.h5" in names(run_archive.archive_run(str(runs / "grains" / "spin")))
+
+
 def test_archive_refuses_a_folder_outside_the_runs(places, tmp_path):
     make_run(tmp_path / "elsewhere")
     with pytest.raises(ValueError, match="not under"):
@@ -114,7 +126,7 @@ def test_levels_re_run_are_compared_with_the_stored_figures(tmp_path, monkeypatc
     import suspension
     for module in (run_archive, common, suspension):
         monkeypatch.setattr(module, "REPORT", str(tmp_path))
-    row = dict(phi_placed=0.2, seeds=3, mu_r=1.5, mu_r_seed_std=0.05,
+    row = dict(phi_placed=0.2, seeds=3, mu_r=1.5, mu_r_seed_std=0.05, n_particles=6800,
                unresolved_gap_fraction=0.3, wall_seconds=300.0)
     (tmp_path / "suspension.json").write_text(json.dumps(
         {"d8": {"by_phi": {"0.2": row}}, "d8_long": {"by_phi": {"0.2": row}}}))

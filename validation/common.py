@@ -17,7 +17,7 @@ import matplotlib.pyplot as plt  # noqa: E402,F401
 from sphdem.case import load_case  # noqa: E402
 from sphdem.run import run_case  # noqa: E402
 from sphdem.stepper import SimulationUnstable  # noqa: E402
-from run_archive import archive_run, refuse_to_drop, restore_runs  # noqa: E402,F401
+from run_archive import ARCHIVED, archive_run, refuse_to_drop, restore_runs  # noqa: E402,F401
 
 _cache = {}
 
@@ -77,9 +77,10 @@ def resumable_run(runs_dir, name, case_name, sets):
     return s
 
 
-def completed_runs(folder):
+def completed_runs(folder, kept=ARCHIVED):
     """The summaries (+ 'dir') of the completed runs of a sweep folder, by run name (those
-    kept only in validation/archive/ are restored first; each is archived)."""
+    kept only in validation/archive/ are restored first; each is archived, the files
+    `kept`)."""
     out = []
     restore_runs(folder)
     if not os.path.isdir(folder):
@@ -91,7 +92,7 @@ def completed_runs(folder):
                 s = json.load(f)
             if s.get("status") == "completed":
                 s["dir"] = os.path.join(folder, name)
-                archive_run(s["dir"])
+                archive_run(s["dir"], kept)
                 out.append(s)
     return out
 

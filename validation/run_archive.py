@@ -27,10 +27,10 @@ def run_relpath(run_dir):
     return None if rel == os.pardir or rel.startswith(os.pardir + os.sep) else rel
 
 
-def archive_run(run_dir):
-    """Copy the small files (ARCHIVED) of the completed run in `run_dir` under
-    validation/runs/ to the same place under validation/archive/, where missing or older;
-    returns the files copied."""
+def archive_run(run_dir, kept=ARCHIVED):
+    """Copy the small files (`kept`, patterns relative to the run: ARCHIVED by default) of
+    the completed run in `run_dir` under validation/runs/ to the same place under
+    validation/archive/, where missing or older; returns the files copied."""
     rel = run_relpath(run_dir)
     if rel is None:
         raise ValueError(f"archive_run: {run_dir} is not under {RUNS_ROOT}; only "
@@ -42,7 +42,7 @@ def archive_run(run_dir):
             shutil.rmtree(stale)
         elif os.path.exists(stale):
             os.remove(stale)
-    return _copy(run_dir, dest, ARCHIVED, ARCHIVE_LIMIT)
+    return _copy(run_dir, dest, kept, ARCHIVE_LIMIT)
 
 
 def _copy(run_dir, dest, patterns, limit):

@@ -25,8 +25,8 @@ import os
 
 import numpy as np
 
-from common import (REPORT, ROOT, code_version, completed_runs, plt, refuse_to_drop,
-                    restore_runs, savefig, table, write_section)
+from common import (ARCHIVED, REPORT, ROOT, code_version, completed_runs, plt,
+                    refuse_to_drop, restore_runs, savefig, table, write_section)
 from run_archive import lost_entries, stored_section
 from sphdem.analytic import confined_krieger_dougherty, krieger_dougherty
 
@@ -72,11 +72,17 @@ def run_level(level, workers):
               progress=False)
 
 
+# the archive keeps what the report and the case's evaluation read: not grains.h5 (3-4 MB
+# a run at D = 8 dp, the grains' trajectories, which no figure here uses)
+KEPT = tuple(k for k in ARCHIVED if k != "grains.h5")
+
+
 def load(level):
     """The completed runs of a level: {'pure': summary or None, 'runs': [summary, ...]}."""
-    pure = completed_runs(os.path.join(RUNS_DIR, f"{LEVELS[level].get('pure', level)}_pure"))
+    pure = completed_runs(os.path.join(RUNS_DIR, f"{LEVELS[level].get('pure', level)}_pure"),
+                          KEPT)
     return {"pure": pure[0] if pure else None,
-            "runs": completed_runs(os.path.join(RUNS_DIR, level))}
+            "runs": completed_runs(os.path.join(RUNS_DIR, level), KEPT)}
 
 
 def fit_phi_m(phi, mu):
@@ -301,6 +307,7 @@ def rerun_check(stats):
                          f"{r['mu_r']:.3f} ± {r['mu_r_seed_std']:.3f}",
                          f"{100 * (r['mu_r'] / o['mu_r'] - 1):+.1f} %",
                          f"{o['unresolved_gap_fraction']:.2f} / {r['unresolved_gap_fraction']:.2f}",
+                         f"{o['n_particles']} / {r['n_particles']}",
                          f"{o['wall_seconds']:.0f} / {r['wall_seconds']:.0f}"])
     if not rows:
         return
@@ -313,7 +320,11 @@ def rerun_check(stats):
         "Meanwhile each level re-run is compared here with the stored figures: a change "
         "beyond the seeds' spread means the code has moved the physics, not chance.\n",
         table(["level", "phi", "seeds (new / stored)", "mu_r stored", "mu_r re-run",
-               "change", "gaps < 2h stored / re-run", "wall s / run stored / re-run"], rows),
+               "change", "gaps < 2h stored / re-run", "particles stored / re-run",
+               "wall s / run stored / re-run"], rows),
+        "\nParticles that differ mean the grains are laid out otherwise than when the stored "
+        "runs were made (the layered disks and the midpoint lever arm came in at a923303, "
+        "after the stored d6 runs and before the stored d8 ones).\n",
     ]
     pure = {lv: stats[lv][0]["pure"] for lv in LEVELS if stats[lv][0]["pure"]
             and "pure" not in LEVELS[lv]}
