@@ -62,7 +62,8 @@ def test_a_report_keeps_only_the_files_it_names(places):
     runs, archive = places
     run_archive.ARCHIVE_LIMIT = 10_000          # grains.h5 would fit
     make_run(runs / "suspension" / "d8" / "phi=0.2_seed=1")
-    kept = tuple(k for k in run_archive.ARCHIVED if k != "grains.h5")
+    import suspension
+    kept = suspension.KEPT
     names = lambda copied: sorted(os.path.basename(c) for c in copied)
     assert names(run_archive.archive_run(str(runs / "suspension" / "d8" / "phi=0.2_seed=1"),
                                          kept)) == ["front.csv", "summary.json"]
@@ -115,6 +116,10 @@ def test_a_rewrite_that_drops_stored_entries_is_refused(tmp_path, monkeypatch):
         with pytest.raises(SystemExit) as lost:
             run_archive.refuse_to_drop("suspension", new, rerun="--levels d8")
         assert "holds d8," in str(lost.value) and "(--levels d8)" in str(lost.value)
+    with pytest.raises(SystemExit, match="holds d8:0.4"):    # a fraction not re-run
+        (tmp_path / "suspension.json").write_text(json.dumps(
+            {"d8": {"by_phi": {"0.2": {"mu_r": 1.5}, "0.4": {"mu_r": 2.3}}}}))
+        run_archive.refuse_to_drop("suspension", {"d8": {"by_phi": {0.2: {"mu_r": 1.49}}}})
     run_archive.refuse_to_drop("suspension", {}, allow=True)
     run_archive.refuse_to_drop("debris", {})          # no stored section: nothing to lose
 
@@ -129,13 +134,20 @@ def test_levels_re_run_are_compared_with_the_stored_figures(tmp_path, monkeypatc
     row = dict(phi_placed=0.2, seeds=3, mu_r=1.5, mu_r_seed_std=0.05, n_particles=6800,
                unresolved_gap_fraction=0.3, wall_seconds=300.0)
     (tmp_path / "suspension.json").write_text(json.dumps(
-        {"d8": {"by_phi": {"0.2": row}}, "d8_long": {"by_phi": {"0.2": row}}}))
+        {"d8": {"by_phi": {"0.2": row, "0.4": dict(row, phi_placed=0.4)}},
+         "d8_long": {"by_phi": {"0.2": row}}}))
     (tmp_path / "suspension.md").write_text("# Suspension\n\n(code abc1234); ...\n")
     empty = ({"runs": [], "pure": None}, {})
     stats = {lv: empty for lv in suspension.LEVELS}
     stats["d8"] = ({"runs": [], "pure": None},
-                   {"by_phi": {0.2: dict(row, mu_r=1.65, wall_seconds=200.0)}})
+                   {"by_phi": {0.2: dict(row, mu_r=1.65, seeds=2, wall_seconds=200.0)}})
     suspension.rerun_check(stats)
     text = (tmp_path / "suspension_rerun.md").read_text()
     assert "code abc1234" in text and "d8_long not yet" in text
-    assert "| d8 | 0.200 | 3 / 3 | 1.500 ± 0.050 | 1.650 ± 0.050 | +10.0 % |" in text
+    assert "| d8 | 0.200 | 3 / 2 | 1.500 ± 0.050 | 1.650 ± 0.050 | +10.0 % |" in text
+    assert "not re-run: d8 phi = 0.4" in text
+    assert "|\n\nParticles that differ" in text          # the table ends before the prose
+    # nothing re-run any more that the stored section holds: the comparison goes
+    stats["d8"] = empty
+    suspension.rerun_check(stats)
+    assert not (tmp_path / "suspension_rerun.md").exists()

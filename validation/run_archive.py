@@ -106,9 +106,18 @@ def stored_section(name):
         return json.load(f)
 
 
-def lost_entries(name, data):
-    """The entries of report/<name>.json with stats that the new `data` has empty or lacks."""
-    return [k for k, v in stored_section(name).items() if v and not data.get(k)]
+def lost_entries(name, data, nested="by_phi"):
+    """The entries of report/<name>.json with stats that the new `data` has empty or lacks,
+    and within an entry kept, the keys of its `nested` table that the new one lacks (as
+    'entry:key')."""
+    lost = []
+    for k, v in stored_section(name).items():
+        if v and not data.get(k):
+            lost.append(k)
+        elif isinstance(v, dict) and isinstance(v.get(nested), dict):
+            have = {round(float(x), 6) for x in (data[k].get(nested) or {})}
+            lost += [f"{k}:{x}" for x in v[nested] if round(float(x), 6) not in have]
+    return lost
 
 
 def refuse_to_drop(name, data, allow=False, rerun=""):

@@ -13,6 +13,7 @@ summary.json exists; an interrupted one continues from its checkpoint.
 import argparse
 import glob
 import json
+import math
 import os
 
 import h5py
@@ -689,76 +690,93 @@ def windows_finding(windows, quadratic=None):
             + ("; ".join(settle) + "." + trend + " " if settle else "not run yet. ") + "\n")
 
 
-def depth_budget(s, rec, early=(12.0, 18.0), late=51.0):
+def depth_budget(s, rec, early=(12.0, 18.0), late=(54.0, 60.0)):
     """The uniform depth's drift of a long run against the volume budget: the fluid's area
-    A = h_u (x_tip - L) + V_nose, with V_nose the area of the last L = depth_to behind the
-    tip (the behind_tip probe's depth columns), so that between two windows
-    dh_u = (dA - dV_nose - h_u dx_tip) / (x_tip - L). `rec`: the run's record (its probe
-    windows and frame-by-frame areas). Returns the figures of the windows from t U_b / h_N
-    = `early` and from `late` (the terms of dh_u, in h_N), or None."""
+    is A = h_u (x_tip - L) + V_nose, with V_nose the area of the last L behind the tip (the
+    behind_tip probe's depth columns, 2 dp wide), so between two windows, exactly,
+    dh_u = (dA - dV_nose - h_u dx_tip) / (x_tip - L) with h_u of the first window and
+    x_tip of the second. `rec`: the run's record (its probe windows of 3 h_N / U_b and the
+    frames' areas, every 6 h_N / U_b). The windows: t U_b / h_N from early[0] to early[1]
+    and from late[0] to late[1]. Returns each term of dh_u (in h_N; None where the data
+    are not kept), the tip's mean speed (U_b) and the residual, or None."""
+    starts = lambda t_, w: w[0] - 0.01 <= t_ < w[1] - 0.01          # a window's start
+    within = lambda t_, w: (t_ >= w[0] - 0.01) & (t_ <= w[1] + 0.01)  # a sample or frame
     windows = rec.get("windows", [])
-    a = [r for r in windows if early[0] <= r["t_adv"] < early[1]]
-    b = [r for r in windows if r["t_adv"] >= late]
+    a = [r for r in windows if starts(r["t_adv"], early)]
+    b = [r for r in windows if starts(r["t_adv"], late)]
     if not a or not b:
         return None
     hn, ub = s["h_N"], s["U_b"]
     fr = np.genfromtxt(os.path.join(s["dir"], "probes", "front.csv"), delimiter=",",
                        names=True)
     t, x = fr["t"] * ub / hn, fr["value"] / hn
-    xa, xb = x[(t >= early[0]) & (t < early[1])].mean(), x[t >= late].mean()
+    ka, kb = within(t, early), within(t, late)
+    xa, xb = x[ka].mean(), x[kb].mean()
     ha = np.mean([r["uniform"]["depth"] for r in a])
     hb = np.mean([r["uniform"]["depth"] for r in b])
-    nose_len = 0.5 * s["params"]["length"]          # the case's depth_to, in h_N
-    span = 0.5 * (xa + xb) - nose_len
-    area = lambda sel: np.mean([v["area"] for v in rec.get("volume", []) if sel(v["t_adv"])]
-                               or [np.nan])
-    d_area = area(lambda t_: t_ >= late) - area(lambda t_: early[0] <= t_ <= early[1])
+    col = 2.0 / s["params"]["n_depth"]                 # the probe's depth bin, 2 dp
+    n_cols = int(math.ceil(0.5 * s["params"]["length"] / col - 1e-9))   # case's depth_to
+    nose_len = n_cols * col
+    span = xb - nose_len
+    area = lambda w: np.mean([v["area"] for v in rec.get("volume", [])
+                              if within(v["t_adv"], w)] or [np.nan])
+    d_area = area(late) - area(early)
     out = {"x_tip": (float(xa), float(xb)), "h_u": (float(ha), float(hb)),
+           "tip_speed": float((xb - xa) / (t[kb].mean() - t[ka].mean())),
            "from_tip": float(-ha * (xb - xa) / span),
-           "from_area": float(d_area / span) if np.isfinite(d_area) else 0.0,
+           "from_area": float(d_area / span) if np.isfinite(d_area) else None,
            "from_nose": None, "nose_len": nose_len}
     path = os.path.join(s["dir"], "probes", "behind_tip.csv")
     if os.path.exists(path):
         data = np.genfromtxt(path, delimiter=",", names=True)
         cols = [k for k in data.dtype.names if k.startswith("depth_")]
         tp = data["t"] * ub / hn
-        vol = np.nansum([data[k] for k in cols], axis=0) / hn * (nose_len / len(cols))
-        ka, kb = (tp >= early[0]) & (tp < early[1]), tp >= late
-        if ka.any() and kb.any():        # the archived probe of n40_long stops at t = 24
-            out["from_nose"] = float(-(vol[kb].mean() - vol[ka].mean()) / span)
+        vol = np.nansum([data[k] for k in cols], axis=0) / hn * col
+        pa, pb = within(tp, early), within(tp, late)
+        if pa.any() and pb.any():        # the archived probe of n40_long stops at t = 24
+            out["from_nose"] = float(-(vol[pb].mean() - vol[pa].mean()) / span)
+    terms = [out[k] for k in ("from_tip", "from_area", "from_nose")]
+    out["residual"] = (float(hb - ha - sum(terms)) if None not in terms else None)
     return out
 
 
 def depth_budget_finding(done, recs):
     """The report's reading of the long runs' uniform depth drift (depth_budget)."""
-    parts = []
+    parts, tip_led, nose_len = [], [], None
+    pc = lambda v: "not kept" if v is None else f"{100 * v:+.2f} %"
     for name, s in done.items():
         b = s and depth_budget(s, recs.get(name, {}))
         if not b:
             continue
+        nose_len = b["nose_len"]
         (xa, xb), (ha, hb) = b["x_tip"], b["h_u"]
-        total = b["from_tip"] + b["from_area"] + (b["from_nose"] or 0.0)
         parts.append(
-            f"{name}: uniform depth {ha:.4f} -> {hb:.4f} h_N ({100 * (hb - ha):+.2f} %), "
-            f"the budget {100 * total:+.2f} %: the tip {xa:.2f} -> {xb:.2f} h_N "
-            f"({100 * b['from_tip']:+.2f} %), the fluid's area ({100 * b['from_area']:+.2f} %)"
-            + (f", the nose's ({100 * b['from_nose']:+.2f} %)" if b["from_nose"] is not None
-               else ", the nose's not known (its probe is not kept to the end)"))
+            f"{name}: uniform depth {ha:.4f} -> {hb:.4f} h_N ({pc(hb - ha)} of h_N); the "
+            f"tip {xa:.2f} -> {xb:.2f} h_N (mean speed {b['tip_speed']:+.4f} U_b) gives "
+            f"{pc(b['from_tip'])}, the fluid's area {pc(b['from_area'])}, the nose's "
+            f"{pc(b['from_nose'])}, unaccounted "
+            + (pc(b["residual"]) if b["residual"] is not None else "unknown"))
+        others = [abs(v) for v in (b["from_area"], b["from_nose"], b["residual"]) if v]
+        if (b["residual"] is not None and abs(b["from_tip"]) > 0.005
+                and abs(b["from_tip"]) > 2 * sum(others)):
+            tip_led.append(name)
     if not parts:
         return ""
-    return ("Where the long runs' uniform depth goes: the fluid's area is h_u (x_tip - L) + "
-            "V_nose (V_nose the area of the last L = 15 h_N behind the tip, from the probe's "
-            "depth columns), so between t U_b / h_N = 12-18 and 51-60 the change of h_u is "
-            "what the tip's move, the area's change (the volume table below) and the nose's give, "
-            "each divided by the uniform zone's length: " + "; ".join(parts) + ". From "
-            "h_N/dp = 20 the drift is the tip creeping upstream (the front speed of -0.01 "
-            "to -0.02 U_b above, faster the finer) while the area and the nose hold: the "
-            "fluid the tip gives up goes into the uniform zone. It is no error of the "
-            "uniform flow (its profile's error stays under 2.3 % of U_b from h_N/dp = 20 on, in the "
-            "windows table, while it flows at the depth it has): what moves the tip is the "
-            "nose's balance (the slip at the belt against the lagging top slab). At "
-            "h_N/dp = 10 the tip stays and the fluid's area shrinks instead (the geometric "
-            "compaction of the volume table), all of it from the nose.\n")
+    text = ("Where the long runs' uniform depth goes: the fluid's area is h_u (x_tip - L) + "
+            f"V_nose, with V_nose the area of the last L = {nose_len:.1f} h_N behind the tip "
+            "(the probe's depth columns), so between the windows t U_b / h_N = 12-18 and "
+            "54-60 the change of h_u is the tip's move, the area's change (the volume table "
+            "below) and the nose's, each over the uniform zone's length, plus what none "
+            "accounts for (the depth by the upstream wall and any slope of the uniform "
+            "zone, which h_u (x_tip - L) leaves out; unknown where a term's data are not "
+            "kept): " + "; ".join(parts) + ". ")
+    if tip_led:
+        text += (f"In {', '.join(tip_led)} the tip's retreat gives more than twice what "
+                 "the other terms do together: the fluid the tip gives up goes into the "
+                 "uniform zone, and the depth error grows with the retreat. That is no "
+                 "error of the uniform flow: what moves the tip is the nose's balance (the "
+                 "slip at the belt against the lagging top slab). ")
+    return text + "Where the terms are of a size, the budget only bounds the drift.\n"
 
 
 def diffusion_finding(done, runs, recs):

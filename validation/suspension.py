@@ -282,15 +282,23 @@ def findings(stats):
     return "\n" + text
 
 
+def rerun_path():
+    return os.path.join(REPORT, "suspension_rerun.md")
+
+
 def rerun_check(stats):
     """report/suspension_rerun.md: the levels re-run at this code against the figures of the
     committed section, kept while some of its levels' runs are gone (made before
     validation/archive/ existed) and the section cannot be rewritten whole."""
     import re
     stored = stored_section("suspension")
-    with open(os.path.join(REPORT, "suspension.md")) as f:
-        old_code = (re.search(r"\(code ([0-9a-f]+(?:-dirty)?)\)", f.read()) or [None, "?"])[1]
-    rows, missing = [], []
+    path = os.path.join(REPORT, "suspension.md")
+    stamp = None
+    if os.path.exists(path):
+        with open(path) as f:
+            stamp = re.search(r"\(code ([0-9a-f]+(?:-dirty)?)\)", f.read())
+    change = lambda new, old: f"{100 * (new / old - 1) + 0.0:+.1f} %".replace("-0.0", "+0.0")
+    rows, missing, not_rerun = [], [], []
     for level in LEVELS:
         old, (data, st) = stored.get(level) or {}, stats[level]
         if not old:
@@ -298,28 +306,35 @@ def rerun_check(stats):
         if not st:
             missing.append(level)
             continue
-        for phi, r in sorted(st["by_phi"].items()):
-            o = old["by_phi"].get(str(phi))
-            if o is None:
+        new = {round(phi, 6): r for phi, r in st["by_phi"].items()}
+        for key, o in sorted(old["by_phi"].items(), key=lambda kv: float(kv[0])):
+            r = new.get(round(float(key), 6))
+            if r is None:
+                not_rerun.append(f"{level} phi = {key}")
                 continue
-            rows.append([level, f"{r['phi_placed']:.3f}", f"{r['seeds']} / {o['seeds']}",
+            rows.append([level, f"{r['phi_placed']:.3f}", f"{o['seeds']} / {r['seeds']}",
                          f"{o['mu_r']:.3f} ± {o['mu_r_seed_std']:.3f}",
                          f"{r['mu_r']:.3f} ± {r['mu_r_seed_std']:.3f}",
-                         f"{100 * (r['mu_r'] / o['mu_r'] - 1):+.1f} %",
+                         change(r["mu_r"], o["mu_r"]),
                          f"{o['unresolved_gap_fraction']:.2f} / {r['unresolved_gap_fraction']:.2f}",
                          f"{o['n_particles']} / {r['n_particles']}",
                          f"{o['wall_seconds']:.0f} / {r['wall_seconds']:.0f}"])
     if not rows:
+        if os.path.exists(rerun_path()):
+            os.remove(rerun_path())
         return
     body = [
         "## Suspension: the stored figures re-run at the current code\n",
         f"`python validation/suspension.py --levels LEVEL` (code {code_version()}). The "
-        f"section above holds figures from code {old_code}, whose runs were made before "
-        "validation/archive/ existed and are gone; it is rewritten only once every level is "
-        "re-run (" + (", ".join(missing) + " not yet" if missing else "all are") + "). "
+        "section above was last written at code "
+        + (stamp[1] if stamp else "(not stamped)") + " from runs made at that code or "
+        "before, and made before validation/archive/ existed, so they are gone; it is "
+        "rewritten only once every level is re-run ("
+        + (", ".join(missing) + " not yet" if missing else "all are")
+        + (f"; not re-run: {', '.join(not_rerun)}" if not_rerun else "") + "). "
         "Meanwhile each level re-run is compared here with the stored figures: a change "
         "beyond the seeds' spread means the code has moved the physics, not chance.\n",
-        table(["level", "phi", "seeds (new / stored)", "mu_r stored", "mu_r re-run",
+        table(["level", "phi", "seeds stored / re-run", "mu_r stored", "mu_r re-run",
                "change", "gaps < 2h stored / re-run", "particles stored / re-run",
                "wall s / run stored / re-run"], rows),
         "\nParticles that differ mean the grains are laid out otherwise than when the stored "
@@ -333,7 +348,7 @@ def rerun_check(stats):
             f"{lv} U / U0 = {p['mean_velocity'] / p['mean_velocity_pure']:.4f} "
             f"({p['wall_seconds']:.0f} s)" for lv, p in pure.items()) + ".\n")
     write_section("suspension_rerun", "\n".join(body))
-    print("wrote", os.path.join(REPORT, "suspension_rerun.md"))
+    print("wrote", rerun_path())
 
 
 def plots(levels):
@@ -442,9 +457,8 @@ def main():
         rerun_check(stats)       # what the levels re-run so far say of the stored figures
     refuse_to_drop("suspension", new, args.allow_lost,
                    "python validation/suspension.py --levels LEVEL")
-    rerun_path = os.path.join(REPORT, "suspension_rerun.md")
-    if os.path.exists(rerun_path):      # every level re-run: the section supersedes it
-        os.remove(rerun_path)
+    if os.path.exists(rerun_path()):    # every level re-run: the section supersedes it
+        os.remove(rerun_path())
     figs = plots(stats)
     head = [
         "# Suspension viscosity (2D disks, Krieger-Dougherty)\n",
