@@ -65,11 +65,13 @@ def run_level(level, workers):
     sweep(CASE, [f"phi={','.join(map(str, spec['phi']))}",
                  f"seed={','.join(map(str, spec['seed']))}"] + fixed,
           os.path.join(RUNS_DIR, level), workers=workers, progress=True)
-    if "pure" not in spec:
-        pure = [f"n_diameter={spec['n_diameter']}"] + list(spec.get("pure_set",
-                                                                    spec.get("set", ())))
-        sweep(CASE, ["phi=0"] + pure, os.path.join(RUNS_DIR, f"{level}_pure"), workers=1,
-              progress=False)
+    # the pure fluid the level is normalised by (its own, or the level it names), at that
+    # level's settings; skipped when complete
+    owner = spec.get("pure", level)
+    own = LEVELS[owner]
+    pure = [f"n_diameter={own['n_diameter']}"] + list(own.get("pure_set", own.get("set", ())))
+    sweep(CASE, ["phi=0"] + pure, os.path.join(RUNS_DIR, f"{owner}_pure"), workers=1,
+          progress=False)
 
 
 # the archive keeps what the report and the case's evaluation read: not grains.h5 (3-4 MB
