@@ -135,19 +135,21 @@ def test_levels_re_run_are_compared_with_the_stored_figures(tmp_path, monkeypatc
                unresolved_gap_fraction=0.3, wall_seconds=300.0)
     (tmp_path / "suspension.json").write_text(json.dumps(
         {"d8": {"by_phi": {"0.2": row, "0.4": dict(row, phi_placed=0.4)}},
-         "d8_long": {"by_phi": {"0.2": row}}}))
+         "d6": {"by_phi": {"0.2": row}}, "d8_long": {"by_phi": {"0.2": row}}}))
     (tmp_path / "suspension.md").write_text("# Suspension\n\n(code abc1234); ...\n")
     empty = ({"runs": [], "pure": None}, {})
     stats = {lv: empty for lv in suspension.LEVELS}
     stats["d8"] = ({"runs": [], "pure": None},
-                   {"by_phi": {0.2: dict(row, mu_r=1.65, seeds=2, wall_seconds=200.0)}})
+                   {"by_phi": {0.2: dict(row, mu_r=1.65, wall_seconds=200.0)}})
+    stats["d6"] = ({"runs": [], "pure": None}, {"by_phi": {0.2: dict(row, seeds=1)}})
     suspension.rerun_check(stats)
     text = (tmp_path / "suspension_rerun.md").read_text()
     assert "code abc1234" in text and "d8_long not yet" in text
-    assert "| d8 | 0.200 | 3 / 2 | 1.500 ± 0.050 | 1.650 ± 0.050 | +10.0 % |" in text
+    assert "| d8 | 0.200 | 3 / 3 | 1.500 ± 0.050 | 1.650 ± 0.050 | +10.0 % |" in text
+    assert "| d6 | 0.200 | 3 / 1 | 1.500 ± 0.050 | 1.500 ± 0.050 | 1 of 3 seeds so far |" in text
     assert "not re-run: d8 phi = 0.4" in text
     assert "|\n\nParticles that differ" in text          # the table ends before the prose
     # nothing re-run any more that the stored section holds: the comparison goes
-    stats["d8"] = empty
+    stats["d8"] = stats["d6"] = empty
     suspension.rerun_check(stats)
     assert not (tmp_path / "suspension_rerun.md").exists()

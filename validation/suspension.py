@@ -317,7 +317,8 @@ def rerun_check(stats):
             rows.append([level, f"{r['phi_placed']:.3f}", f"{o['seeds']} / {r['seeds']}",
                          f"{o['mu_r']:.3f} ± {o['mu_r_seed_std']:.3f}",
                          f"{r['mu_r']:.3f} ± {r['mu_r_seed_std']:.3f}",
-                         change(r["mu_r"], o["mu_r"]),
+                         change(r["mu_r"], o["mu_r"]) if r["seeds"] == o["seeds"] else
+                         f"{r['seeds']} of {o['seeds']} seeds so far",
                          f"{o['unresolved_gap_fraction']:.2f} / {r['unresolved_gap_fraction']:.2f}",
                          f"{o['n_particles']} / {r['n_particles']}",
                          f"{o['wall_seconds']:.0f} / {r['wall_seconds']:.0f}"])
