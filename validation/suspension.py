@@ -22,12 +22,13 @@ velocity over time (stationarity, as the paper's Fig. S4); error against cost.
 import argparse
 import math
 import os
+import re
 
 import numpy as np
 
 from common import (ARCHIVED, REPORT, ROOT, code_version, completed_runs, plt,
                     refuse_to_drop, restore_runs, savefig, table, write_section)
-from run_archive import lost_entries, stored_section
+from run_archive import stored_section
 from sphdem.analytic import confined_krieger_dougherty, krieger_dougherty
 
 CASE = os.path.join(ROOT, "cases", "suspension_poiseuille_2d.py")
@@ -292,7 +293,6 @@ def rerun_check(stats):
     """report/suspension_rerun.md: the levels re-run at this code against the figures of the
     committed section, kept while some of its levels' runs are gone (made before
     validation/archive/ existed) and the section cannot be rewritten whole."""
-    import re
     stored = stored_section("suspension")
     path = os.path.join(REPORT, "suspension.md")
     stamp = None
@@ -302,7 +302,7 @@ def rerun_check(stats):
     change = lambda new, old: f"{100 * (new / old - 1) + 0.0:+.1f} %".replace("-0.0", "+0.0")
     rows, missing, not_rerun = [], [], []
     for level in LEVELS:
-        old, (data, st) = stored.get(level) or {}, stats[level]
+        old, (_, st) = stored.get(level) or {}, stats[level]
         if not old:
             continue
         if not st:
@@ -455,11 +455,12 @@ def main():
         md, st = level_section(level, data)
         sections.append(md)
         stats[level] = (data, st)
-    new = {lv: st for lv, (_, st) in stats.items()}
-    if lost_entries("suspension", new) and not args.allow_lost:
+    try:
+        refuse_to_drop("suspension", {lv: st for lv, (_, st) in stats.items()},
+                       args.allow_lost, "python validation/suspension.py --levels LEVEL")
+    except SystemExit:
         rerun_check(stats)       # what the levels re-run so far say of the stored figures
-    refuse_to_drop("suspension", new, args.allow_lost,
-                   "python validation/suspension.py --levels LEVEL")
+        raise
     if os.path.exists(rerun_path()):    # every level re-run: the section supersedes it
         os.remove(rerun_path())
     figs = plots(stats)
