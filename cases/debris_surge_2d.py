@@ -58,6 +58,10 @@ PARAMS = {
                        "(limestone: 0.35)"),
     "boulder_density": (-1.0, "boulder density (kg/m^3); < 0: the material's (limestone: "
                               "2700)"),
+    "grain_pressure": ("fluid_pairs", "how the fluid's pressure reaches the boulders: "
+                                      "'fluid_pairs' or 'solid_pairs' (gaps to the bed and "
+                                      "each other under 2h keep their pressure; "
+                                      "sphdem models)"),
     "g": (9.81, "gravity (m/s^2)"),
     "frames": (40, "number of output frames"),
 }
@@ -104,6 +108,7 @@ def build(p):
     if boulders is not None:
         s.add_packing(boulders, material=rock, name="boulder")
     s.set_hydrostatic_normal_to((0, 0, 1))
+    s.grain_pressure = p["grain_pressure"]
     # the surge's speed, not the drop along the endless slope, sets c0: the dam-break
     # front of the slug, 2 sqrt(g h0) (Ritter 1892), is the fastest it gets
     s.velocity_scale = 2.0 * math.sqrt(p["g"] * math.cos(th) * h0)

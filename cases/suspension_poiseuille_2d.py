@@ -64,6 +64,9 @@ PARAMS = {
     "gap_dp": (0.5, "initial clearance between grains and to the plates (dp)"),
     "contact_softening": (0.01, "contact stiffness factor (1 = limestone's)"),
     "friction": (0.35, "grain sliding friction"),
+    "grain_pressure": ("fluid_pairs", "how the fluid's pressure reaches the disks: "
+                                      "'fluid_pairs' or 'solid_pairs' (gaps under 2h keep "
+                                      "their pressure; sphdem models)"),
     "frames": (10, "number of output frames"),
 }
 CASE_NAME = "suspension_poiseuille_2d"
@@ -112,6 +115,7 @@ def build(p):
         s.add_packing(grains, material=rock, name="disk")
         if p["contact_softening"] < 1:
             s.soften_contacts(p["contact_softening"])
+    s.grain_pressure = p["grain_pressure"]
     s.velocity_scale = umax0(p)
     s.length_scale = W
     s.t_end = p["t_visc"] * W * W / nu

@@ -247,7 +247,8 @@ def build(scene):
         density_band=scene.density_band, wall_velocity=wall_vel,
         wall_surface_velocity=wall_surface,
         body_names=tuple(w.name for w in scene.walls) + tuple(g.name for g in scene.grains),
-        body_external=body_external, body_prescribed=prescribed)
+        body_external=body_external, body_prescribed=prescribed,
+        grain_pressure=scene.grain_pressure)
     info["warnings"] = []
     if grains is not None and scene.contacts != "none":
         params.contact_setup = _contact_setup(scene, grains, n_walls, dlo, dhi, gravity,
@@ -335,6 +336,7 @@ def _build_grains(scene, origin):
         R2 = R[0][np.ix_(cols, cols)]           # the in-plane block in 2D
         centre = project(g.position, dim)
         offset, normal_body, volume = boundary_particles(shape, dp, depth, scene.grain_layout)
+        _check_grain_pressure(scene, g, where)
         pos = centre + offset @ R2.T
         com = np.asarray(com, float)
 
@@ -359,6 +361,15 @@ def _build_grains(scene, origin):
     for k in ("pos", "normal", "offset", "normal_body", "body", "kind", "slip", "volume"):
         out[k] = np.concatenate(out[k])
     return out
+
+
+def _check_grain_pressure(scene, grain, where):
+    """grain_pressure other than 'fluid_pairs' reads the grain particles' pressure from
+    their mDBC fit."""
+    if scene.grain_pressure != "fluid_pairs" and grain.model != "mdbc":
+        raise SceneError(f"{where}: grain_pressure={scene.grain_pressure!r} reads the pressure "
+                         f"of the grain's particles from the mDBC fit; this grain has "
+                         f"model={grain.model!r}: use model='mdbc'")
 
 
 def _check_grain_overlaps(scene, grains, wall_shapes):

@@ -109,6 +109,20 @@ REGISTRY = {
                          "+3.4 % buoyancy on a disk of 4 or 8 dp radius)",
                          "sphdem.bodies.shapes"),
     },
+    "grain_pressure": {
+        "fluid_pairs": Model("fluid_pairs", "the pressure force on a grain is the sum of its "
+                             "fluid pairs' reactions: exactly opposite to what it exerts on "
+                             "the fluid, but lost where a gap to a wall or another grain is "
+                             "under ~2h (no fluid there to push): a disk touching the bed "
+                             "feels -1.24 x its buoyancy",
+                             "Monaghan 1992 ARAA 30:543; METHOD.md section 8"),
+        "solid_pairs": Model("solid_pairs", "as fluid_pairs, and a grain's particles exchange "
+                             "pressure with other bodies' particles in reach (walls, grains) "
+                             "in the same symmetric pair form, each with its mDBC pressure: "
+                             "they stand in for the fluid a gap under 2h cannot hold; action "
+                             "and reaction stay exact",
+                             "Monaghan 1992; English et al. 2022 CPM 9:1; sphdem"),
+    },
     "motion": {
         "free": Model("free", "rigid grain moved by the fluid's force and torque and gravity "
                       "(Newton-Euler with quaternions)", "METHOD.md section 8"),
@@ -156,7 +170,8 @@ DEFAULTS = {"viscosity": "laminar", "diffusion": "fourtakas", "shifting": "none"
             "shifting_surface": "surface", "shifting_continuity": "none",
             "integrator": "symplectic", "mdbc_refit": "step",
             "wall": "mdbc", "slip": "noslip", "motion": "free", "contacts": "hertz_mindlin",
-            "rolling_resistance": "none", "grain_layout": "layered"}
+            "rolling_resistance": "none", "grain_layout": "layered",
+            "grain_pressure": "fluid_pairs"}
 
 
 def check(category, name, where=None):

@@ -182,6 +182,8 @@ class Scene:
         self.rolling_resistance = models.DEFAULTS["rolling_resistance"]
         # how grains' boundary particles are laid out: 'layered' (disks, spheres) or 'lattice'
         self.grain_layout = models.DEFAULTS["grain_layout"]
+        # how the fluid's pressure force on a grain is summed: 'pairs' or 'surface'
+        self.grain_pressure = models.DEFAULTS["grain_pressure"]
         self.default_material = "limestone"   # of grains and walls that name none
         self.contact_steps = 20         # contact time steps per Hertz contact time
         self.contact_impact_speed = None   # m/s the contact step is set for; None: estimated
@@ -485,6 +487,7 @@ class Scene:
         models.check("contacts", self.contacts, "contacts")
         models.check("rolling_resistance", self.rolling_resistance, "rolling_resistance")
         models.check("grain_layout", self.grain_layout, "grain_layout")
+        models.check("grain_pressure", self.grain_pressure, "grain_pressure")
         from .bodies.materials import material
         material(self.default_material)
         for w in self.walls:

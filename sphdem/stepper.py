@@ -119,6 +119,7 @@ class StepParams:
     body_prescribed: tuple = ()
     # contacts between grains and with walls (bodies/contact.py contact_setup), or None
     contact_setup: dict = None
+    grain_pressure: str = "fluid_pairs"   # models.REGISTRY["grain_pressure"]
 
     def __post_init__(self):
         if self.shift_surface_div is None:
@@ -129,7 +130,9 @@ class StepParams:
         diffusion = "none" if self.delta_phi <= 0 else self.diffusion
         return Variant(self.dim, self.nu > 0, self.art_alpha > 0, diffusion, bool(self.shifting),
                        bool(self.renormalised_laplacian and self.nu > 0),
-                       self.body_external is not None)    # grains: body_table's rows
+                       self.body_external is not None,    # grains: body_table's rows
+                       self.grain_pressure if self.body_external is not None
+                       else "fluid_pairs")
 
 
 def fluid_first(kind):
@@ -394,7 +397,8 @@ class Stepper:
         self._pair(a["pos"], a["vel"], a["vel_visc"], a["rho"], self.inv_rho, self.press, a["mass"],
                    a["kind"], self.n_fluid, self.active, bounds, self.fluid_start,
                    self.solid_start, g.stencil, self._pair_params, self.acc, self.drho,
-                   self.gradc, self.divr, a["wall_id"], self.arm, self.body_buf, self.work,
+                   self.gradc, self.divr, a["wall_id"], self.arm, self.bodies.modelled,
+                   self.near, self.body_buf, self.work,
                    self.chunk_max)
 
     def time_step(self):

@@ -58,6 +58,9 @@ class RigidBodies:
         self.reach = np.zeros(nb)     # farthest particle from the centre: |omega| r bound
         self.spin_drag = None
         self.contacts = None
+        # the bodies the grain_pressure model applies to (1.0: the grains, unless
+        # 'fluid_pairs'; fluid/interaction.py)
+        self.modelled = np.zeros(nb)
         if not self.has_grains:
             return
         if p.contact_setup is not None:
@@ -71,6 +74,8 @@ class RigidBodies:
         solid = slice(n_fluid, state.n)
         body = a["wall_id"][solid]
         np.maximum.at(self.reach, body, np.linalg.norm(a["offset"][solid], axis=1))
+        if p.grain_pressure != "fluid_pairs":
+            self.modelled[self.rigid_rows] = 1.0
         noslip = np.zeros(nb, dtype=bool)
         np.logical_or.at(noslip, body, a["noslip"][solid] > 0)
         self.noslip_rigid = np.flatnonzero(noslip & self.rigid_rows)

@@ -10,8 +10,8 @@ fluid in reach, and their neighbours, that computes in a single sweep of memory
   (r^2 + eta^2)| (the force and acoustic time-step criteria), so no serial reduction
   follows the pass.
 
-Fluid particles see fluid and solid neighbours; solid particles never interact with
-solids. The force of the fluid on the solids is summed where the pair is evaluated, on
+Fluid particles see fluid and solid neighbours; solid particles interact with solids
+only through the gap pressure below. The force of the fluid on the solids is summed where the pair is evaluated, on
 the fluid side: each fluid-solid pair adds its reaction -m_a (pf r_ab + vf w_ab) to the
 force of the solid's body (and, in a scene with grains, its torque about the body's centre,
 from the lever arm `arm` = r_b - X that bodies/coupling.py sets), into one
@@ -22,6 +22,14 @@ operator, whose per-particle factor on the fluid side is not applied to the reac
 only DBC walls, whose density follows continuity, are items of the pass themselves
 (their rho_b * sum V v.grad W). Before this, each active solid re-evaluated its fluid
 pairs; with 2000 grains in 100k fluid particles that was 1.5 M extra pair visits a pass.
+
+Gaps between solids (grain_pressure = 'solid_pairs'): a gap under ~2h between a grain and
+a wall or another grain holds no resolved fluid, so with fluid pairs alone the pressure
+that should push across it is missing (a disk touching the bed feels -1.24 x its buoyancy,
+tests/test_grains.py). With 'solid_pairs' a grain's solids also exchange the pressure pair
+with other bodies' solids in reach, each with its own (mDBC) pressure, so the other body's
+particles stand in for the fluid the gap cannot hold, as they do for the fluid; the pair
+acts and reacts exactly. Only pressure: friction across a closed gap is the contacts'.
 
 Torque on a solid: the laminar pair force is along w_ab, not r_ab, so where along the
 pair it acts matters. Applied at the solid particle (inside the body) the laminar torque
@@ -65,7 +73,7 @@ FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
 # "fourtakas_local" (HYDROSTATIC_PART: which hydrostatic part the term subtracts).
 # torques: the scene has rigid grains, whose torque needs the laminar lever-arm moment.
 Variant = namedtuple("Variant", "dim laminar artificial diffusion shifting renormalised "
-                     "torques", defaults=(False, False))
+                     "torques grain_pressure", defaults=(False, False, "fluid_pairs"))
 
 HYDROSTATIC_PART = {"fourtakas": 1, "fourtakas_local": 2}
 
@@ -196,6 +204,62 @@ def neighbour_sums(a_fluid, b_fluid, flags, k, pa_, sums, b0, b1, sx, sy, sz,
     return ax, ay, az, cont, diff, gcx, gcy, gcz, div, tv_max, lx, ly, lz
 
 
+@njit(cache=True, inline="always", fastmath=FASTMATH)
+def solid_pressure_sums(a, pos, rho, press, mass, body_of, arm, exchange, near, n_fluid,
+                        solid_start, st, k, dim, torques, cell_lo, cell_hi, run_shift, bbuf):
+    """grain_pressure = 'solid_pairs': the pressure pairs of grain solid a with the solids
+    of other bodies in reach (those with fluid in reach, near[j - n_fluid], so their
+    pressure is fitted), in the symmetric form of the fluid pairs (momentum_pair): a gap
+    under ~2h holds no fluid, and the other body's particles, with their mDBC pressure,
+    stand in for it as they do for the fluid. The force on a's body is added here; on
+    j's body too where j does not exchange (a wall: its items do not visit solids), else
+    by j's own visit, so each pair acts and reacts once. Returns the candidates visited."""
+    h, inv_h, f_coef = k[0], k[1], k[2]
+    cut2 = k[5]
+    xa, ya, za = point_xyz(pos[a], dim)
+    iz = dim - 1
+    three_d = dim == 3
+    ba = body_of[a]
+    pa = press[a]
+    inv_rhoa = 1.0 / rho[a]
+    ma = mass[a]
+    visited = 0
+    nr = stencil_runs(xa, ya, za, st, cell_lo, cell_hi, run_shift)
+    for r in range(nr):
+        s0 = solid_start[cell_lo[r]]
+        s1 = solid_start[cell_hi[r]]
+        visited += s1 - s0
+        for j in range(s0, s1):
+            bj = body_of[j]
+            if bj == ba or not near[j - n_fluid]:
+                continue
+            rx = xa - pos[j, 0] - run_shift[r, 0]
+            rz = za - pos[j, iz] - run_shift[r, 2]
+            ry = (ya - pos[j, 1] - run_shift[r, 1]) if three_d else 0.0
+            r2 = rx * rx + ry * ry + rz * rz
+            if r2 >= cut2:
+                continue
+            t = 1.0 - 0.5 * math.sqrt(r2) * inv_h
+            fab = f_coef * t * t * t
+            # m_a times the pressure acceleration of a from j (momentum_pair's form)
+            s = -ma * mass[j] * (pa + press[j]) * inv_rhoa / rho[j] * fab
+            fx = s * rx
+            fy = s * ry
+            fz = s * rz
+            bbuf[ba, 0] += fx
+            bbuf[ba, 1] += fy
+            bbuf[ba, 2] += fz
+            if torques:
+                bbuf[ba, 3] += arm[a, 1] * fz - arm[a, 2] * fy
+                bbuf[ba, 4] += arm[a, 2] * fx - arm[a, 0] * fz
+                bbuf[ba, 5] += arm[a, 0] * fy - arm[a, 1] * fx
+            if exchange[bj] <= 0.0:
+                bbuf[bj, 0] -= fx
+                bbuf[bj, 1] -= fy
+                bbuf[bj, 2] -= fz
+    return visited
+
+
 @lru_cache(maxsize=None)
 def pair_pass(variant):
     """The compiled pair pass of one Variant (see the module docstring)."""
@@ -205,20 +269,24 @@ def pair_pass(variant):
     flags = (three_d, bool(variant.laminar), bool(variant.artificial),
              variant.diffusion != "none", HYDROSTATIC_PART.get(variant.diffusion, 0),
              bool(variant.shifting), bool(variant.renormalised), bool(variant.torques))
+    # grain_pressure = 'solid_pairs': grains' solids exchange pressure with other bodies'
+    solid_pressure = variant.grain_pressure == "solid_pairs"
     shifting = flags[5]
     renormalised = flags[6]
 
     @njit(cache=True, parallel=True, fastmath=FASTMATH)
     def pair_kernel(pos, vel, vel_visc, rho, inv_rho, press, mass, kind, n_fluid, active,
                     bounds, fluid_start, solid_start, st, prm, acc, drho, gradc, divr,
-                    body_of, arm, body_buf, work, chunk_max):
+                    body_of, arm, modelled, near, body_buf, work, chunk_max):
         """Items [0, n_fluid) are the fluid particles, items n_fluid + k the solid
         active[k]; chunk c (one per thread) takes items bounds[c] .. bounds[c+1] - 1.
         Writes acc, drho (and gradc, divr with shifting) of every fluid item, drho of
         every DBC wall item, body_buf[c] = the (force, torque) lab 3-vectors of every body
         from chunk c's fluid pairs (torque only with torques; arm[b] = r_b - X of the
-        active solids), work[item] = the candidates it visited, chunk_max[c] = (max fluid
-        |a|^2, max time-step factor)."""
+        active solids; with grain_pressure = 'solid_pairs' the solids of the bodies with
+        modelled[body] = 1 also exchange pressure with other bodies' solids in reach,
+        near[solid]), work[item] = the candidates it visited, chunk_max[c] = (max
+        fluid |a|^2, max time-step factor)."""
         h = prm.h
         alpha = wendland_alpha(h, dim)
         k = (h, 1.0 / h, -5.0 * alpha / (h * h), 0.01 * h * h, prm.eta2_visc * h * h,
@@ -286,9 +354,16 @@ def pair_pass(variant):
                     amax2 = a2 if math.isfinite(a2) else math.inf
                 if not (tv_max <= tmax):
                     tmax = tv_max if math.isfinite(tv_max) else math.inf
-            # solid items: DBC walls only (continuity), fluid neighbours only
+            # solid items: DBC walls (continuity, fluid neighbours), and with solid_pressure
+            # the exchanging grains' solids (pressure from other bodies' solids)
             for item in range(max(bounds[c], n_fluid), bounds[c + 1]):
                 a = active[item - n_fluid]
+                if solid_pressure and modelled[body_of[a]] > 0.0:
+                    work[item] = solid_pressure_sums(a, pos, rho, press, mass, body_of, arm,
+                                                     modelled, near, n_fluid,
+                                                     solid_start, st, k, dim, flags[7],
+                                                     cell_lo, cell_hi, run_shift, bbuf)
+                    continue
                 if kind[a] != WALL_DBC:
                     work[item] = 0
                     continue
