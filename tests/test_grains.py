@@ -213,6 +213,26 @@ def _tank_with_grain(dp, density, z0, motion="free"):
     return s
 
 
+def fixed_disk_buoyancy(z0, t_end, t_from, **scene_attrs):
+    """The fluid's upward force on a fixed disk (R = 4 dp, centre at z0) in the tank at rest,
+    averaged over t > t_from, over the weight of the fluid it displaces, rho(z0) g pi R^2
+    (rho(z0): the fluid's density at its height, away from it); scene_attrs set models."""
+    dp, R = 0.01, 0.04
+    s = _tank_with_grain(dp, 1000.0, z0, motion="fixed")
+    for key, value in scene_attrs.items():
+        setattr(s, key, value)
+    s.t_end, s.output_interval = t_end, 0.5
+    sim = Simulation(s, progress=False)
+    sim.run()
+    g = sim.grains.by_name()["g"]
+    late = g["time"] > t_from
+    a = sim.stepper.state.arrays
+    level = (a["kind"] == 0) & (np.abs(a["pos"][:, 1] - z0) < dp) & (
+        np.abs(a["pos"][:, 0] - 0.2) > 2 * R)
+    weight = a["rho"][level].mean() * 9.81 * math.pi * R * R
+    return g["force"][late, 2].mean() / weight
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("layout,expected", [
     ("layered", 1.0), pytest.param("lattice", 1.0345, marks=pytest.mark.long)])
@@ -222,47 +242,8 @@ def test_submerged_disk_buoyancy(layout, expected):
     the measured force is 1.0025 of it at dp = R/4 (1.0038 at R/8); with lattice particles
     it is 1.0317, the lattice's hole in the fluid (52 points of dp^2 for a disk of radius
     4 dp: 1.0345 A), which is what the failure case asserts. Within 1 %."""
-    dp, R = 0.01, 0.04
-    s = _tank_with_grain(dp, 1000.0, 0.15, motion="fixed")
-    s.grain_layout = layout
-    s.t_end, s.output_interval = 1.5, 0.5
-    sim = Simulation(s, progress=False)
-    sim.run()
-    g = sim.grains.by_name()["g"]
-    late = g["time"] > 1.0
-    a = sim.stepper.state.arrays
-    level = (a["kind"] == 0) & (np.abs(a["pos"][:, 1] - 0.15) < dp) & (
-        np.abs(a["pos"][:, 0] - 0.2) > 2 * R)
-    weight = a["rho"][level].mean() * 9.81 * math.pi * R * R
-    assert g["force"][late, 2].mean() / weight == pytest.approx(expected, abs=0.01)
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("gap_dp,low,high", [
-    (2.0, 0.99, 1.01), pytest.param(0.5, 0.2, 0.45, marks=pytest.mark.long),
-    (0.0, -1.5, -1.0)])
-def test_buoyancy_is_lost_in_a_gap_to_the_bed_under_2h(gap_dp, low, high):
-    """Where the method fails: a fixed disk (R = 4 dp) at `gap_dp` above the floor of a tank
-    at rest. The fluid's upward force over the Archimedes force rho g A, measured: 0.994 at
-    a gap of 2 dp, 0.82 at 1 dp, 0.33 at 0.5 dp, -1.07 at 0.1 dp and -1.24 touching. Under
-    ~2h the gap holds no resolved fluid, so the pressure that pushes the disk up from below
-    is missing while the fluid above still presses down: touching, the fluid pushes it
-    down, as if the floor's pressure were missing over 3.8 dp (~R) under it. A grain
-    resting on the bed (the debris surges' boulders) is held there by that load and by the
-    friction it brings."""
-    dp, R = 0.01, 0.04
-    z0 = R + gap_dp * dp
-    s = _tank_with_grain(dp, 1000.0, z0, motion="fixed")
-    s.t_end, s.output_interval = 1.0, 0.5
-    sim = Simulation(s, progress=False)
-    sim.run()
-    g = sim.grains.by_name()["g"]
-    late = g["time"] > 0.6
-    a = sim.stepper.state.arrays
-    level = (a["kind"] == 0) & (np.abs(a["pos"][:, 1] - z0) < dp) & (
-        np.abs(a["pos"][:, 0] - 0.2) > 2 * R)
-    weight = a["rho"][level].mean() * 9.81 * math.pi * R * R
-    assert low < g["force"][late, 2].mean() / weight < high
+    ratio = fixed_disk_buoyancy(0.15, t_end=1.5, t_from=1.0, grain_layout=layout)
+    assert ratio == pytest.approx(expected, abs=0.01)
 
 
 @pytest.mark.slow

@@ -1,0 +1,124 @@
+"""Grains with a gap under 2h to a wall or another grain (fluid/interaction.py, the
+grain_pressure models): where the fluid's pressure force on a grain is lost with fluid
+pairs alone ('fluid_pairs', the failure), what 'solid_pairs' gives back, and that its
+solid-solid pressure pairs act and react exactly (against a brute-force sum) and change
+nothing where no other solid is in reach."""
+import math
+
+import numpy as np
+import pytest
+from scipy.spatial import cKDTree
+
+from sphdem import Box, Fluid, Scene, Tank
+from sphdem.bodies import shapes
+from sphdem.fluid.interaction import pair_pass
+from sphdem.kernels import wendland_alpha, wendland_f
+from sphdem.run import Simulation
+from test_grains import fixed_disk_buoyancy
+
+R_DP = 4          # the disk's radius in dp (tests/test_grains.py, _tank_with_grain)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("gap_dp,low,high", [
+    (2.0, 0.99, 1.01), pytest.param(0.5, 0.2, 0.45, marks=pytest.mark.long),
+    (0.0, -1.5, -1.0)])
+def test_buoyancy_is_lost_in_a_gap_to_the_bed_under_2h(gap_dp, low, high):
+    """Where the method fails: a fixed disk (R = 4 dp) at `gap_dp` above the floor of a tank
+    at rest, grain_pressure = 'fluid_pairs' (the default). The fluid's upward force over
+    the Archimedes force rho g A, measured: 0.994 at a gap of 2 dp, 0.82 at 1 dp, 0.33 at
+    0.5 dp, -1.07 at 0.1 dp and -1.24 touching. Under ~2h the gap holds no resolved fluid,
+    so the pressure that pushes the disk up from below is missing while the fluid above
+    still presses down: touching, the fluid pushes it down, as if the floor's pressure were
+    missing over 3.8 dp (~R) under it. A grain resting on the bed (the debris surges'
+    boulders) is held there by that load and by the friction it brings."""
+    dp = 0.01
+    ratio = fixed_disk_buoyancy((R_DP + gap_dp) * dp, t_end=1.0, t_from=0.6)
+    assert low < ratio < high
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("gap_dp,low,high", [
+    (0.0, 0.82, 0.92), pytest.param(0.5, 0.95, 1.0, marks=pytest.mark.long)])
+def test_solid_pairs_keep_the_buoyancy_in_a_gap_to_the_bed(gap_dp, low, high):
+    """The same disk with grain_pressure = 'solid_pairs': the floor's particles, with their
+    mDBC pressure, push on the disk's across the gap as the missing fluid would. Measured:
+    0.872 of Archimedes touching (-1.24 with fluid pairs), 0.978 at 0.5 dp (0.33), 0.986
+    at 1 dp (0.82), 1.0053 at 11 dp (the same as fluid pairs: no solid in reach). Touching,
+    13 % is still missing: the floor and disk particles next to the contact line whose
+    ghost nodes find no fluid carry no pressure. Bounds: +-5 points about the measured."""
+    dp = 0.01
+    ratio = fixed_disk_buoyancy((R_DP + gap_dp) * dp, t_end=1.0, t_from=0.6,
+                                grain_pressure="solid_pairs")
+    assert low < ratio < high
+
+
+def _three_disks():
+    """A tank at rest with three fixed disks (R = 4 dp): 'a' on the floor, 'b' beside it
+    0.1 dp away, 'c' in mid-water 11 dp from everything."""
+    dp, R = 0.01, 0.04
+    s = Scene(dim=2, dp=dp, fluid=Fluid(nu=1e-2))
+    s.add_fluid(Box((0, 0, 0), (0.4, 0, 0.3)))
+    s.add_wall(Tank((0, 0, 0), (0.4, 0, 0.6)), name="tank")
+    for name, x, z in (("a", 0.15, R), ("b", 0.15 + 2 * R + 0.1 * dp, R),
+                       ("c", 0.3, R + 0.11 + 2 * R)):
+        s.add_grain(shapes.Disk(R), density=2000.0, position=(x, 0, z), name=name,
+                    motion="fixed")
+    s.grain_pressure = "solid_pairs"
+    s.t_end, s.output_interval = 0.02, 0.02
+    return s
+
+
+def _brute_force_solid_pairs(stepper):
+    """Per body, the force of the solid-solid pressure pairs summed by plain numpy: every
+    grain solid a in the fluid's reach with every solid j of another body in reach closer
+    than 2h, -m_a m_j (P_a + P_j) / (rho_a rho_j) F(r) r_aj on a's body, its opposite on
+    j's where j is a wall's (a grain's j adds its own side)."""
+    a = stepper.state.arrays
+    nf, p = stepper.n_fluid, stepper.p
+    solids = nf + np.flatnonzero(stepper.near)
+    body = a["wall_id"]
+    rigid = stepper.state.bodies["rigid"].astype(bool)
+    pos = a["pos"]
+    alpha = wendland_alpha(p.h, p.dim)
+    out = np.zeros((stepper.n_bodies, 3))
+    tree = cKDTree(pos[solids])
+    for i, j in tree.query_pairs(2.0 * p.h, output_type="ndarray"):
+        for u, v in ((solids[i], solids[j]), (solids[j], solids[i])):
+            if body[u] == body[v] or not rigid[body[u]]:
+                continue
+            r = pos[u] - pos[v]
+            f = wendland_f(float(np.linalg.norm(r)), p.h, alpha)
+            force = -a["mass"][u] * a["mass"][v] * (stepper.press[u] + stepper.press[v]) / (
+                a["rho"][u] * a["rho"][v]) * f * r
+            out[body[u], [0, 2]] += force
+            if not rigid[body[v]]:
+                out[body[v], [0, 2]] -= force
+    return out
+
+
+@pytest.mark.slow
+def test_solid_pairs_act_and_react_exactly():
+    """On one state, the forces with 'solid_pairs' less those with 'fluid_pairs' are the
+    solid-solid pressure pairs: they match the brute-force sum to 1e-9 of the largest,
+    sum to zero over the bodies (tank and grains) to 1e-12 of it, and are zero on the disk
+    with no other solid in reach (to 1e-12 of it: the two passes sum that disk's fluid
+    pairs in chunks of different bounds, so in another order)."""
+    sim = Simulation(_three_disks(), progress=False)
+    sim.run()
+    st = sim.stepper
+    t = st.state.time
+    st.rates(t)
+    with_solids = st.state.bodies["force"].copy()
+    expected = _brute_force_solid_pairs(st)
+    st._pair = pair_pass(st.p.variant._replace(grain_pressure="fluid_pairs"))
+    st.rates(t)
+    exchange = with_solids - st.state.bodies["force"]
+    scale = np.abs(exchange).max()
+    rows = {name: k for k, name in enumerate(st.p.body_names)}
+    assert scale > 0.1 * 1000 * 9.81 * math.pi * 0.04 ** 2     # a tenth of a disk's buoyancy
+    assert np.abs(exchange - expected).max() < 1e-9 * scale
+    assert np.abs(exchange.sum(axis=0)).max() < 1e-12 * scale
+    assert np.abs(exchange[rows["c"]]).max() < 1e-12 * scale
+    # the disk on the floor is pushed up, its neighbour sideways away from it
+    assert exchange[rows["a"], 2] > 0 and exchange[rows["b"], 0] > 0
