@@ -6,6 +6,8 @@ import json
 import os
 import sys
 
+import pytest
+
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "validation"))
 import debris  # noqa: E402
 
@@ -20,6 +22,7 @@ def surge(tmp_path, name, phi, fr, u_f, u_mix, v_b=None, budget=None, **params):
         (folder / "record.json").write_text(json.dumps(
             {"boulders_on_bed": 0.9, "boulder_speed": v_b, "budget": budget}))
     return {"dir": str(folder), "params": dict(PARAMS, phi=phi, **params), "froude": fr,
+            "phi_slug": phi,
             "froude_spread": 0.02, "front_velocity": u_f, "front_velocity_spread": 0.05,
             "mean_velocity": u_mix, "flow_height": 1.3, "reynolds_uniform": 17.5,
             "roll_wave_threshold_re": 4.7, "celerity_rel_to_shallow_water": 0.12}
@@ -32,10 +35,17 @@ def budget(support):
                 archimedes_submerged=arch, submerged_share=1.0)
 
 
-def test_the_froude_verdicts_follow_the_field_range(tmp_path, monkeypatch):
+@pytest.fixture
+def pure_and_laden(tmp_path):
+    """The pure matrix and the phi = 0.2 surge as the archive has them (Fr 1.88, 0.30; the
+    fluid supplying 57 % of the boulders' Archimedes force)."""
+    return (surge(tmp_path, "p", 0.0, 1.88, 7.0, 3.0),
+            surge(tmp_path, "b", 0.2, 0.30, 1.05, 1.45, v_b=1.05, budget=budget(0.57)))
+
+
+def test_the_froude_verdicts_follow_the_field_range(tmp_path, monkeypatch, pure_and_laden):
     monkeypatch.setattr(debris, "_sensitivity_runs", lambda: {})
-    pure = surge(tmp_path, "p", 0.0, 1.88, 7.0, 3.0)
-    laden = surge(tmp_path, "b", 0.2, 0.30, 1.05, 1.45, v_b=1.05, budget=budget(0.57))
+    pure, laden = pure_and_laden
     text = debris.findings([pure, laden])
     assert "Fr = 1.88 ± 0.02, above the field's 0.7-1" in text
     assert "Fr = 0.30 ± 0.02 (below the field's 0.7-1)" in text
@@ -49,28 +59,33 @@ def test_the_froude_verdicts_follow_the_field_range(tmp_path, monkeypatch):
     assert "0.85 at phi = 0" in text
 
 
-def test_the_buoyancy_shortfall_is_reported_only_when_there_is_one(tmp_path, monkeypatch):
+def test_the_buoyancy_shortfall_is_reported_only_when_there_is_one(tmp_path, monkeypatch,
+                                                                    pure_and_laden):
     monkeypatch.setattr(debris, "_sensitivity_runs", lambda: {})
-    pure = surge(tmp_path, "p", 0.0, 1.88, 7.0, 3.0)
-    short = surge(tmp_path, "b", 0.2, 0.30, 1.05, 1.45, v_b=1.05, budget=budget(0.57))
+    pure, short = pure_and_laden
     text = debris.findings([pure, short])
     assert "the fluid supplies 57% of the Archimedes force" in text
     assert "The fluid holds up only 57% of the boulders' Archimedes force" in text
     full = surge(tmp_path, "c", 0.2, 0.30, 1.05, 1.45, v_b=1.05, budget=budget(0.98))
     assert "holds up only" not in debris.findings([pure, full])
+    assert "More than Archimedes" not in debris.findings([pure, full])
+    lifted = surge(tmp_path, "e", 0.2, 0.48, 1.64, 1.83, v_b=1.62, budget=budget(1.35))
+    text = debris.findings([pure, lifted])
+    assert "More than Archimedes: phi = 0.2: the fluid carries 135% of the Archimedes" in text
+    assert "the pure matrix's 3.00 over 1.64" in text         # 3.0 / 1.83
     none = surge(tmp_path, "d", 0.4, 0.22, 0.74, 0.85, v_b=0.65, budget=None)
     assert "No force budget for phi = 0.4" in debris.findings([pure, short, none])
 
 
-def test_the_sensitivity_verdict_names_what_recovers_the_flow(tmp_path, monkeypatch):
-    pure = surge(tmp_path, "p", 0.0, 1.88, 7.0, 3.0)
-    base = surge(tmp_path, "b", 0.2, 0.30, 1.05, 1.45, v_b=1.05, budget=budget(0.57))
+def test_the_sensitivity_verdict_names_what_recovers_the_flow(tmp_path, monkeypatch,
+                                                             pure_and_laden):
+    pure, base = pure_and_laden
     weak = {"friction_0": surge(tmp_path, "f0", 0.2, 0.52, 1.78, 2.03, v_b=1.74,
                                 budget=budget(0.64), friction=0.0)}
     monkeypatch.setattr(debris, "_sensitivity_runs", lambda: weak)
     text = debris.findings([pure, base])
     assert "friction 0 recovers 14 %" in text        # (0.52 - 0.30) / (1.88 - 0.30)
-    assert "Neither the boulders' weight nor their friction accounts for most of it" in text
+    assert "None of these accounts for most of it" in text
     strong = {"friction_0": surge(tmp_path, "f1", 0.2, 1.50, 5.0, 2.8, v_b=2.5,
                                   budget=budget(0.64), friction=0.0)}
     monkeypatch.setattr(debris, "_sensitivity_runs", lambda: strong)

@@ -14,7 +14,7 @@ from sphdem.bodies import shapes
 from sphdem.fluid.interaction import pair_pass
 from sphdem.kernels import wendland_alpha, wendland_f
 from sphdem.run import Simulation
-from test_grains import fixed_disk_buoyancy
+from test_grains import _tank_with_grain, fixed_disk_buoyancy
 
 R_DP = 4          # the disk's radius in dp (tests/test_grains.py, _tank_with_grain)
 
@@ -51,6 +51,30 @@ def test_solid_pairs_keep_the_buoyancy_in_a_gap_to_the_bed(gap_dp, low, high):
     ratio = fixed_disk_buoyancy((R_DP + gap_dp) * dp, t_end=1.0, t_from=0.6,
                                 grain_pressure="solid_pairs")
     assert low < ratio < high
+
+
+@pytest.mark.slow
+def test_a_heavy_disk_settles_onto_the_floor_with_solid_pairs():
+    """No cushion at rest: a free disk (R = 4 dp) of twice the fluid's density released 1 dp
+    above the floor of a tank at rest, grain_pressure = 'solid_pairs', lands on the floor
+    (its gap under 0.01 dp over t = 1-1.5 s; measured 1e-6 dp) and keeps its buoyancy
+    there: the fluid carries 0.973 of the Archimedes force (0.948 over 1.5-2 s), the
+    contacts the rest of its weight (with 'fluid_pairs' the fluid pushes it down with 1.20
+    times Archimedes and the contacts carry 3.2). Bounds: 0.9-1.05 of Archimedes."""
+    dp, R = 0.01, 0.04
+    s = _tank_with_grain(dp, 2000.0, R + dp)
+    s.grain_pressure = "solid_pairs"
+    s.t_end, s.output_interval = 1.5, 0.5
+    sim = Simulation(s, progress=False)
+    sim.run()
+    g = sim.grains.by_name()["g"]
+    late = g["time"] > 1.0
+    archimedes = 1000.0 * 9.81 * math.pi * R * R
+    assert np.abs(g["centre"][late, 2] - R).max() < 0.01 * dp
+    assert 0.9 < g["force"][late, 2].mean() / archimedes < 1.05
+    weight = 2000.0 * 9.81 * math.pi * R * R
+    assert (g["force"][late, 2] + g["contact_force"][late, 2]).mean() == pytest.approx(
+        weight, rel=0.01)
 
 
 def _three_disks():

@@ -29,6 +29,8 @@ RUNS_DIR = os.path.join(ROOT, "validation", "runs", "debris")
 FIELD = {"near": 1.0, "front_1.8m": 0.7}
 FIELD_FR = (FIELD["front_1.8m"], FIELD["near"])
 # a boulder sample is on the bed when its bottom is this close to it (m: 0.1 dp at h0/dp = 20)
+# the fluid's normal force over the boulders' Archimedes force above which they are lifted
+LIFTED = 1.1
 ON_BED_SHARE = 0.5       # "the boulders sit on the bed" needs at least this share of samples
 # what holds the boulders back: phi = 0.2 with their Coulomb friction below tan(10 deg)
 # (phi = 0.2): their Coulomb friction below tan(10 deg), none, and boulders as dense as
@@ -36,7 +38,8 @@ ON_BED_SHARE = 0.5       # "the boulders sit on the bed" needs at least this sha
 SENSITIVITY_DIR = os.path.join(ROOT, "validation", "runs", "debris_sensitivity")
 SENSITIVITY_PHI = 0.2
 SENSITIVITY = {"friction_0.1": ("friction=0.1",), "friction_0": ("friction=0",),
-               "neutral": ("boulder_density=2000",)}
+               "neutral": ("boulder_density=2000",),
+               "solid_pairs": ("grain_pressure=solid_pairs",)}
 
 
 def load():
@@ -101,17 +104,18 @@ def boulder_record(s):
     bed, their mean downslope speed, and their force budget (sums over the boulders,
     window means, N per m of width): along the slope gravity, the fluid and the contacts;
     normal to it the weight, the fluid, the contacts and the Archimedes force of each
-    boulder's part under the fluid's surface (the columns probe at its x). A record made
-    before the budget was kept has none (None)."""
+    boulder's part under the fluid's surface (the columns probe at its x); and the 5th,
+    50th and 95th percentiles of the boulders' gap to the bed, in dp. A record made before
+    the budget (the gaps) was kept has none (None)."""
     record = os.path.join(s["dir"], "record.json")
     path = os.path.join(s["dir"], "grains.h5")
     kept = {}
     if os.path.exists(record):
         with open(record) as f:
             kept = json.load(f)
-    if not os.path.exists(path) or "budget" in kept:
+    if not os.path.exists(path) or ("budget" in kept and "bed_gap_dp" in kept):
         return {"boulders_on_bed": kept["boulders_on_bed"], "boulder_speed": kept["boulder_speed"],
-                "budget": kept.get("budget")}
+                "budget": kept.get("budget"), "bed_gap_dp": kept.get("bed_gap_dp")}
     import h5py
 
     from common import case
@@ -137,8 +141,11 @@ def boulder_record(s):
     cols = np.clip((np.mod(centre[:, :, 0], L) / L * len(xc)).astype(int), 0, len(xc) - 1)
     level = top[rows[:, None], cols]
     sub = submerged_area(radii[None, :], z, level)
-    out = {"boulders_on_bed": float(((z - radii[None, :]) < 0.1 * p["h0"] / p["n_depth"]).mean()),
+    dp = p["h0"] / p["n_depth"]
+    out = {"boulders_on_bed": float(((z - radii[None, :]) < 0.1 * dp).mean()),
            "boulder_speed": float(vx.mean()),
+           "bed_gap_dp": [float(q) for q in np.percentile((z - radii[None, :]) / dp,
+                                                          [5, 50, 95])],
            "budget": {
                "gravity_x": float(mass.sum() * g_t),
                "fluid_x": float(fluid[:, :, 0].sum(axis=1).mean()),
@@ -278,14 +285,14 @@ def findings(runs):
                     f"{_sensitivity_label(sens[name])} recovers {100 * q:.0f} %"
                     for name, q in shares.items()) + ". ")
         big = [name for name, q in shares.items() if q >= 0.5]
-        text += ("Neither the boulders' weight nor their friction accounts for most of it."
+        text += ("None of these accounts for most of it."
                  if not big else " and ".join(_sensitivity_label(sens[n]) for n in big)
                  + " accounts for most of it.")
         out.append(text)
     budgets = [(s, boulder_record(s)["budget"]) for s in laden]
     with_budget = [(f"phi = {s['params']['phi']:g}", s, b) for s, b in budgets if b]
-    with_budget += [(_sensitivity_label(s), s, boulder_record(s)["budget"])
-                    for s in sens.values() if boulder_record(s)["budget"]]
+    sens_budgets = [(s, boulder_record(s)["budget"]) for s in sens.values()]
+    with_budget += [(_sensitivity_label(s), s, b) for s, b in sens_budgets if b]
     if with_budget:
         text = ("The boulders' force budget over the window (sums over the boulders): "
                 + "; ".join(_budget_text(label, s, b) for label, s, b in with_budget) + ".")
@@ -303,8 +310,15 @@ def findings(runs):
                      "method's failure, not the field's physics: a fixed disk 4 dp in radius "
                      "in a tank at rest feels 0.99 of its Archimedes force 2 dp above the "
                      "floor, 0.33 at 0.5 dp, and touching it is pushed down with 1.24 times "
-                     "it (tests/test_grains.py, "
-                     "test_buoyancy_is_lost_in_a_gap_to_the_bed_under_2h).")
+                     "it (tests/test_grain_gaps.py, "
+                     "test_buoyancy_is_lost_in_a_gap_to_the_bed_under_2h); with "
+                     "grain_pressure = solid_pairs, the bed's particles pushing across the "
+                     "gap with their mDBC pressure, it feels 0.87 of it touching and 0.98 "
+                     "at 0.5 dp (test_solid_pairs_keep_the_buoyancy_in_a_gap_to_the_bed).")
+        lifted = [(label, s, b) for label, s, b in with_budget
+                  if b["fluid_n"] > LIFTED * b["archimedes_submerged"]]
+        if lifted:
+            text += " " + _lifted_text(lifted, p0)
         out.append(text)
     missing = [f"{s['params']['phi']:g}" for s, b in budgets if not b]
     if missing:
@@ -326,12 +340,50 @@ def findings(runs):
     return "\nFindings.\n\n" + "\n\n".join(out) + "\n"
 
 
+def _lifted_text(lifted, pure):
+    """The runs whose fluid force normal to the bed is more than Archimedes': where the
+    boulders ride, what carries them, what is known of that lift, and the mixture's speed
+    against the pure matrix's as an effective viscosity (a viscous film's speed goes as
+    1 / mu) beside Krieger-Dougherty's for disks at the placed fraction."""
+    from sphdem.analytic import krieger_dougherty
+    parts = []
+    for label, s, b in lifted:
+        rec = boulder_record(s)
+        gap = rec.get("bed_gap_dp")
+        parts.append(f"{label}: the fluid carries {b['fluid_n'] / b['archimedes_submerged']:.0%} "
+                     f"of the Archimedes force and the contacts "
+                     f"{b['contact_n'] / b['weight_n']:.0%} of the weight; "
+                     + (f"the boulders ride {gap[1]:.2f} dp above the bed (median; 5-95 % "
+                        f"{gap[0]:.2f}-{gap[2]:.2f} dp), " if gap else "")
+                     + f"{rec['boulders_on_bed']:.0%} of the samples within 0.1 dp of it; the "
+                     f"mixture moves at {s['mean_velocity']:.2f} m/s, the pure matrix's "
+                     f"{pure['mean_velocity']:.2f} over "
+                     f"{pure['mean_velocity'] / s['mean_velocity']:.2f}, against "
+                     f"Krieger-Dougherty's mu_r = {krieger_dougherty(s['phi_slug']):.2f} at "
+                     f"phi = {s['phi_slug']:.2f} (phi_m 0.82)")
+    return ("More than Archimedes: " + "; ".join(parts) + ". The boulders float on a "
+            "pressure cushion thinner than the particle spacing, which the method does not "
+            "resolve; it comes with the flow, since a free disk of twice the fluid's density "
+            "settles onto the floor of a tank at rest with the same model "
+            "(tests/test_grain_gaps.py, test_a_heavy_disk_settles_onto_the_floor_with_solid_"
+            "pairs). Whether a boulder sliding over the bed in this matrix would be lifted "
+            "that much (a cylinder sliding by a wall in Stokes flow feels no lift) is not "
+            "established by these runs.")
+
+
 def _span_pct(values):
     lo, hi = f"{min(values):.0%}", f"{max(values):.0%}"
     return lo if lo == hi else f"{lo}-{hi}"
 
 
+def grain_pressure(p):
+    """The run's grain_pressure model (runs before the parameter had the default)."""
+    return p.get("grain_pressure", "fluid_pairs")
+
+
 def _sensitivity_label(s):
+    if grain_pressure(s["params"]) != "fluid_pairs":
+        return f"grain_pressure = {grain_pressure(s['params'])}"
     rho_b, mu = boulder_properties(s["params"])
     base_rho, base_mu = boulder_properties({**s["params"], "friction": -1.0,
                                             "boulder_density": -1.0})
@@ -343,7 +395,8 @@ def _sensitivity_label(s):
 
 
 def sensitivity(runs):
-    """The sensitivity runs (friction, density) against the baseline run of the same phi."""
+    """The sensitivity runs (friction, density, the grain_pressure model) against the
+    baseline run of the same phi."""
     sens = list(_sensitivity_runs().values())
     base = [s for s in runs if s["params"]["phi"] == SENSITIVITY_PHI]
     if not sens or not base:
@@ -353,7 +406,8 @@ def sensitivity(runs):
         rho_b, mu = boulder_properties(s["params"])
         mat = s["params"]["material"]
         on, v = boulders_on_bed(s)
-        rows.append([f"{mu:.2f}" + ("" if s["params"].get("friction", -1.0) >= 0 else f" ({mat})"),
+        rows.append([grain_pressure(s["params"]),
+                     f"{mu:.2f}" + ("" if s["params"].get("friction", -1.0) >= 0 else f" ({mat})"),
                      f"{rho_b:.0f}" + ("" if s["params"].get("boulder_density", -1.0) >= 0
                                        else f" ({mat})"),
                      f"{s['front_velocity']:.2f} ± {s['front_velocity_spread']:.2f}",
@@ -371,11 +425,11 @@ def sensitivity(runs):
     return ("\n### Sensitivity: what holds the boulders back (phi = "
             f"{SENSITIVITY_PHI})\n\n`python validation/debris.py --phi '' --sensitivity` "
             "(runs in validation/runs/debris_sensitivity/): the same slug with one property "
-            "of the boulders changed: " + ", ".join(_sensitivity_label(s) for s in sens)
+            "of the boulders, or the model of the fluid's pressure on them, changed: " + ", ".join(_sensitivity_label(s) for s in sens)
             + " (friction: Coulomb, bed and boulder-boulder; tan(theta) = "
             f"{math.tan(math.radians(base[0]['params']['slope_deg'])):.2f}; the matrix: "
             f"{base[0]['params']['rho']:.0f} kg/m^3).\n\n"
-            + table(["friction", "boulder density", "U_f (m/s)", "h_max (m)", "Fr",
+            + table(["grain pressure", "friction", "boulder density", "U_f (m/s)", "h_max (m)", "Fr",
                      "mean velocity (m/s)",
                      "boulder samples on the bed", "mean boulder speed (m/s)"], rows) + "\n"
             + ("".join(f"\nNot completed: {f}\n" for f in failed) if failed else ""))
