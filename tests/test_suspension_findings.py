@@ -97,3 +97,17 @@ def test_degenerate_levels_do_not_break_the_findings():
     stats["d8_long"] = ({"runs": [], "pure": None}, {})
     text = suspension.findings(stats)
     assert "Long runs" not in text and "(start-up figures, above)" not in text
+
+
+def test_the_gap_pressure_change_is_called_against_the_seed_spread():
+    # d8_long at phi = 0.2: seeds 1.56 x (0.97, 1, 1.03), spread 2.45 %; seed 1 = 1.513
+    stats = scene()
+    assert "Pressure across the gaps" not in suspension.findings(stats)
+    for mu, verdict in ((1.53, "within"), (1.70, "beyond")):
+        stats["d8_solid_pairs"] = ({"runs": [run(0.2, 1, mu, gaps=0.3)], "pure": None},
+                                   {"by_phi": {0.2: row(0.2, mu, mu / 1.56 - 1.0)}})
+        text = suspension.findings(stats)
+        assert f"phi = 0.2: mu_r {mu:.3f} against 1.513 ({100 * (mu / 1.5132 - 1):+.1f} %" \
+            in text
+        assert f"the change is {verdict} d8_long's seed spread (2.4 %)" in text
+        assert "gaps under 2h 0.30 against 0.40" in text

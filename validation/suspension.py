@@ -55,6 +55,10 @@ LEVELS = {
     # transient at phi >= 0.3 (the sheared microstructure has not formed). Pure fluid: d8's.
     "d8_long": {"n_diameter": 8, "phi": (0.1, 0.2, 0.3, 0.4), "seed": (1, 2, 3),
                 "set": ("t_visc=4",), "pure": "d8"},
+    # d8_long's seed-1 packings with the gap pressure model: the disks' particles exchange
+    # pressure across gaps under 2h (grain_pressure = solid_pairs)
+    "d8_solid_pairs": {"n_diameter": 8, "phi": (0.2, 0.4), "seed": (1,),
+                       "set": ("t_visc=4", "grain_pressure=solid_pairs"), "pure": "d8"},
 }
 PHI_M = 0.82
 FIT_UP_TO = 0.4        # the targets (and the fit) stop at phi = 0.4
@@ -427,6 +431,36 @@ def _channel_bullet(d8, long_rows):
     return text
 
 
+def _gap_pressure_bullet(stats):
+    """d8_solid_pairs against the same seed-1 packings of d8_long (fluid pairs only): what
+    exchanging pressure across the gaps under 2h changes in mu_r, against KD and the seed
+    spread of d8_long."""
+    rows = _level_rows(stats, "d8_solid_pairs")
+    parts = []
+    for phi, row in rows.items():
+        run = next((r for r in _level_runs(stats, "d8_solid_pairs")
+                    if round(r["params"]["phi"], 6) == phi), None)
+        base = _seed1(stats, "d8_long", phi)
+        if run is None or base is None:
+            continue
+        change = run["mu_r"] / base["mu_r"] - 1.0
+        spread = _seed_values(stats, "d8_long", phi)
+        spread_rel = spread.std() / spread.mean() if len(spread) > 1 else float("nan")
+        parts.append(
+            f"phi = {phi:g}: mu_r {run['mu_r']:.3f} against {base['mu_r']:.3f} "
+            f"({_pct(change)}; {_pct(row['kd_rel_error'])} from KD, "
+            f"{_pct(base['mu_r'] / row['kd'] - 1.0)} with fluid pairs); the change is "
+            + ("within" if abs(change) <= spread_rel else "beyond")
+            + f" d8_long's seed spread ({100 * spread_rel:.1f} %); gaps under 2h "
+            f"{run['unresolved_gap_fraction']:.2f} against {base['unresolved_gap_fraction']:.2f}")
+    if not parts:
+        return None
+    return ("* **Pressure across the gaps under 2h** (d8_solid_pairs: d8_long's seed-1 "
+            "packings with grain_pressure = solid_pairs, the disks' particles pushing on each "
+            "other's and the walls' with their mDBC pressure where the gap holds no fluid): "
+            + "; ".join(parts) + ".")
+
+
 def findings(stats):
     """What the runs show, with their numbers (empty until d8 has run); every verdict is
     computed from the runs, none is written in."""
@@ -437,7 +471,7 @@ def findings(stats):
     bullets = [_steady_bullet(stats, long_rows) if long_rows else None,
                _strain_bullet(stats, d8) if long_rows else None,
                _resolution_bullet(stats, d8, bool(long_rows)),
-               _channel_bullet(d8, long_rows)]
+               _channel_bullet(d8, long_rows), _gap_pressure_bullet(stats)]
     beyond = [r for phi, r in d8.items() if r["phi_placed"] > FIT_UP_TO + 0.01
               and phi not in long_rows]
     if long_rows and beyond:
