@@ -7,7 +7,10 @@ Reports the time per step, particle-steps per second, and the body pass (force s
 Newton-Euler, particle placement) per step, by thread count:
 
     python benchmarks/grains.py [--fluid 100000] [--grains 0 100 2000] [--threads 1 2]
-        [--repo /path/to/other/checkout]
+        [--grain-pressure fluid_pairs solid_pairs] [--repo /path/to/other/checkout]
+
+--grain-pressure times each grain scene with each model (solid_pairs: the grains' solids
+also visit the solids in reach, sphdem/fluid/interaction.py).
 
 --repo times another checkout's package on the same scenes: run it alternately with this
 checkout and with the other, several times, to compare two revisions (benchmarks/README).
@@ -34,7 +37,7 @@ RADIUS = 2.5 * DP       # 5 dp across: the smallest grain sphdem accepts is 4 dp
 PITCH = 7 * DP          # grain lattice spacing: 2 dp gaps at the start
 
 
-def channel(n_fluid, n_grains):
+def channel(n_fluid, n_grains, grain_pressure="fluid_pairs"):
     """Periodic channel of height 100 dp whose length keeps ~n_fluid fluid particles
     once the grains have displaced their share."""
     height = 100 * DP
@@ -58,6 +61,7 @@ def channel(n_fluid, n_grains):
     for k in rng.choice(len(sites), n_grains, replace=False):
         s.add_grain(shapes.Disk(RADIUS), density=1000.0, position=sites[k])
     s.velocity_scale = 0.05
+    s.grain_pressure = grain_pressure
     return s
 
 
@@ -68,20 +72,24 @@ def main():
     ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--steps", type=int, default=10, help="steps per block")
     ap.add_argument("--rounds", type=int, default=5)
+    ap.add_argument("--grain-pressure", nargs="+", default=["fluid_pairs"])
     ap.add_argument("--repo", default=None, help="checkout whose sphdem is timed")
     args = ap.parse_args()
     import sphdem
     print(f"sphdem from {os.path.dirname(os.path.dirname(sphdem.__file__))}")
     steppers = {}
     for n in args.grains:
-        params, state, info = build(channel(args.fluid, n))
-        steppers[n] = (Stepper(params, state), info)
-        print(f"{n:5d} grains: {info['n_fluid']} fluid, {info['n_grain_particles']} grain "
-              f"particles, {info['n_particles']} in all", flush=True)
-    print("| threads | grains | fluid | particles | s/step (min of rounds) | vs 0 grains "
+        for model in (args.grain_pressure if n else ["fluid_pairs"]):
+            params, state, info = build(channel(args.fluid, n, model))
+            steppers[n, model] = (Stepper(params, state), info)
+            print(f"{n:5d} grains ({model}): {info['n_fluid']} fluid, "
+                  f"{info['n_grain_particles']} grain particles, {info['n_particles']} in all",
+                  flush=True)
+    print("| threads | grains | grain_pressure | fluid | particles | s/step (min of rounds) "
+          "| vs 0 grains "
           "| body pass ms/step | neighbours / interaction / integration ms/step "
           "| M particle-steps/s |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for threads in args.threads:
         numba.set_num_threads(threads)
         for st, _ in steppers.values():
@@ -104,10 +112,10 @@ def main():
                     body[n] = spent.get("bodies", 0.0)
                     parts[n] = " / ".join(f"{1e3 * spent[k]:.1f}" for k in
                                           ("neighbours", "interaction", "integration"))
-        base = best.get(0, None)
+        base = best.get((0, "fluid_pairs"), None)
         for n, (st, info) in steppers.items():
             rel = f"{best[n] / base:.3f}" if base else "-"
-            print(f"| {threads} | {n} | {info['n_fluid']} | {info['n_particles']} | "
+            print(f"| {threads} | {n[0]} | {n[1]} | {info['n_fluid']} | {info['n_particles']} | "
                   f"{best[n]:.4f} | {rel} | {1e3 * body[n]:.2f} | {parts[n]} | "
                   f"{info['n_particles'] / best[n] / 1e6:.2f} |", flush=True)
 
