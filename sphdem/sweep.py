@@ -29,18 +29,31 @@ from .output import atomic_path
 BASE_COLUMNS = ("status", "wall_seconds", "n_particles", "n_steps", "message")
 
 
-def grid(sets):
-    """[(name, ['k=v', ...]), ...] for the product of the comma-separated --set values."""
+def _axes(sets):
+    """[(key, [value, ...]), ...] of the --set values."""
     axes = []
     for s in sets or []:
         if "=" not in s:
             raise SceneError(f"--set {s!r}: write it as name=value or name=v1,v2,...")
         key, values = (t.strip() for t in s.split("=", 1))
-        axes.append([(key, v.strip()) for v in values.split(",") if v.strip()])
+        axes.append((key, [v.strip() for v in values.split(",") if v.strip()]))
+    return axes
+
+
+def named_keys(sets, name_keys=()):
+    """The keys a run's name holds: those swept (more than one value) and name_keys."""
+    return [key for key, values in _axes(sets) if len(values) > 1 or key in name_keys]
+
+
+def grid(sets, name_keys=()):
+    """[(name, ['k=v', ...]), ...] for the product of the comma-separated --set values; a
+    run's name holds `named_keys`, so runs added to a grid later (more seeds at one phi)
+    can be named as the grid's."""
+    axes = _axes(sets)
+    named = named_keys(sets, name_keys)
     runs = []
-    for combo in itertools.product(*axes) if axes else [()]:
-        swept = [(k, v) for k, v in combo if len(next(a for a in axes if a[0][0] == k)) > 1]
-        name = "_".join(f"{k}={v}" for k, v in swept) or "run"
+    for combo in itertools.product(*[[(k, v) for v in values] for k, values in axes]):
+        name = "_".join(f"{k}={v}" for k, v in combo if k in named) or "run"
         runs.append((re.sub(r"[^\w.=+-]", "-", name), [f"{k}={v}" for k, v in combo]))
     return runs
 
@@ -100,13 +113,15 @@ _STANDARD = {"case", "status", "params", "n_particles", "n_fluid", "n_wall", "n_
              "mach", "warnings", "grains", "diagnosis", "evaluate_error", "evaluate_traceback"}
 
 
-def sweep(case_path, sets, out, scheduler=None, workers=None, threads=1, progress=True):
-    """Runs the grid (skipping completed runs), writes out/sweep.csv, returns its rows."""
+def sweep(case_path, sets, out, scheduler=None, workers=None, threads=1, progress=True,
+          name_keys=()):
+    """Runs the grid (skipping completed runs; names as `grid`), writes out/sweep.csv,
+    returns its rows."""
     module = load_case(case_path)
-    runs = grid(sets)
+    runs = grid(sets, name_keys)
     for _, run_sets in runs:                 # bad keys or values fail before any run
         apply_overrides(module.PARAMS, run_sets)
-    swept = [s.split("=", 1)[0].strip() for s in sets or [] if "," in s]
+    swept = named_keys(sets, name_keys)
     os.makedirs(out, exist_ok=True)
     rows = {}
     todo = []

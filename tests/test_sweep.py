@@ -15,6 +15,9 @@ def test_grid_is_the_product_of_the_axes():
     assert len(runs) == 6
     assert runs[0] == ("a=1_c=3", ["a=1", "b=x", "c=3"])     # fixed keys stay out of names
     assert len({name for name, _ in runs}) == 6
+    # runs added to a grid later (two more seeds at one phi) take the grid's names
+    assert [name for name, _ in grid(["phi=0.4", "seed=4,5"], name_keys=("phi",))] == \
+        ["phi=0.4_seed=4", "phi=0.4_seed=5"]
 
 
 def test_sweep_runs_gathers_reports_failures_and_resumes(tmp_path):

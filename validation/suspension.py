@@ -53,8 +53,10 @@ LEVELS = {
                   "pure": "d16"},
     # d8 run four times longer (strain ~2-5 instead of ~0.6-1.4): the short runs are
     # transient at phi >= 0.3 (the sheared microstructure has not formed). Pure fluid: d8's.
+    # at phi = 0.4 two more seeds (the target's closest call: its margin was within one
+    # standard error of the mean over three)
     "d8_long": {"n_diameter": 8, "phi": (0.1, 0.2, 0.3, 0.4), "seed": (1, 2, 3),
-                "set": ("t_visc=4",), "pure": "d8"},
+                "set": ("t_visc=4",), "pure": "d8", "more_seeds": {0.4: (4, 5)}},
     # d8_long's seed-1 packings with the gap pressure model: the disks' particles exchange
     # pressure across gaps under 2h (grain_pressure = solid_pairs)
     "d8_solid_pairs": {"n_diameter": 8, "phi": (0.2, 0.4), "seed": (1,),
@@ -79,6 +81,10 @@ def run_level(level, workers):
     sweep(CASE, [f"phi={','.join(map(str, spec['phi']))}",
                  f"seed={','.join(map(str, spec['seed']))}"] + fixed,
           os.path.join(RUNS_DIR, level), workers=workers, progress=True)
+    for phi, seeds in spec.get("more_seeds", {}).items():
+        sweep(CASE, [f"phi={phi}", f"seed={','.join(map(str, seeds))}"] + fixed,
+              os.path.join(RUNS_DIR, level), workers=workers, progress=True,
+              name_keys=("phi", "seed"))
     # the pure fluid the level is normalised by (its own, or the level it names), at that
     # level's settings; skipped when complete
     owner = spec.get("pure", level)
