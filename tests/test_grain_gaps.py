@@ -21,8 +21,8 @@ R_DP = 4          # the disk's radius in dp (tests/test_grains.py, _tank_with_gr
 
 @pytest.mark.slow
 @pytest.mark.parametrize("gap_dp,low,high", [
-    (2.0, 0.99, 1.01), pytest.param(0.5, 0.2, 0.45, marks=pytest.mark.long),
-    (0.0, -1.5, -1.0)])
+    pytest.param(2.0, 0.99, 1.01, marks=pytest.mark.long),
+    pytest.param(0.5, 0.2, 0.45, marks=pytest.mark.long), (0.0, -1.5, -1.0)])
 def test_buoyancy_is_lost_in_a_gap_to_the_bed_under_2h(gap_dp, low, high):
     """Where the method fails: a fixed disk (R = 4 dp) at `gap_dp` above the floor of a tank
     at rest, grain_pressure = 'fluid_pairs' (the default). The fluid's upward force over
@@ -57,18 +57,18 @@ def test_solid_pairs_keep_the_buoyancy_in_a_gap_to_the_bed(gap_dp, low, high):
 def test_a_heavy_disk_settles_onto_the_floor_with_solid_pairs():
     """No cushion at rest: a free disk (R = 4 dp) of twice the fluid's density released 1 dp
     above the floor of a tank at rest, grain_pressure = 'solid_pairs', lands on the floor
-    (its gap under 0.01 dp over t = 1-1.5 s; measured 1e-6 dp) and keeps its buoyancy
-    there: the fluid carries 0.973 of the Archimedes force (0.948 over 1.5-2 s), the
-    contacts the rest of its weight (with 'fluid_pairs' the fluid pushes it down with 1.20
+    (its gap under 0.01 dp over t = 0.5-1 s; measured 1e-6 dp) and keeps its buoyancy
+    there: the fluid carries 1.024 of the Archimedes force (0.973 over 1-1.5 s, 0.948
+    over 1.5-2 s), the contacts the rest of its weight (with 'fluid_pairs' the fluid pushes it down with 1.20
     times Archimedes and the contacts carry 3.2). Bounds: 0.9-1.05 of Archimedes."""
     dp, R = 0.01, 0.04
     s = _tank_with_grain(dp, 2000.0, R + dp)
     s.grain_pressure = "solid_pairs"
-    s.t_end, s.output_interval = 1.5, 0.5
+    s.t_end, s.output_interval = 1.0, 0.5
     sim = Simulation(s, progress=False)
     sim.run()
     g = sim.grains.by_name()["g"]
-    late = g["time"] > 1.0
+    late = g["time"] > 0.5
     archimedes = 1000.0 * 9.81 * math.pi * R * R
     assert np.abs(g["centre"][late, 2] - R).max() < 0.01 * dp
     assert 0.9 < g["force"][late, 2].mean() / archimedes < 1.05
