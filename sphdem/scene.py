@@ -182,7 +182,8 @@ class Scene:
         self.rolling_resistance = models.DEFAULTS["rolling_resistance"]
         # how grains' boundary particles are laid out: 'layered' (disks, spheres) or 'lattice'
         self.grain_layout = models.DEFAULTS["grain_layout"]
-        # how the fluid's pressure force on a grain is summed: 'pairs' or 'surface'
+        # how the fluid's pressure reaches a grain across gaps under 2h: 'fluid_pairs' or
+        # 'solid_pairs' (models.REGISTRY)
         self.grain_pressure = models.DEFAULTS["grain_pressure"]
         self.default_material = "limestone"   # of grains and walls that name none
         self.contact_steps = 20         # contact time steps per Hertz contact time

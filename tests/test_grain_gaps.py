@@ -59,8 +59,9 @@ def test_a_heavy_disk_settles_onto_the_floor_with_solid_pairs():
     above the floor of a tank at rest, grain_pressure = 'solid_pairs', lands on the floor
     (its gap under 0.01 dp over t = 0.5-1 s; measured 1e-6 dp) and keeps its buoyancy
     there: the fluid carries 1.024 of the Archimedes force (0.973 over 1-1.5 s, 0.948
-    over 1.5-2 s), the contacts the rest of its weight (with 'fluid_pairs' the fluid pushes it down with 1.20
-    times Archimedes and the contacts carry 3.2). Bounds: 0.9-1.05 of Archimedes."""
+    over 1.5-2 s), the contacts the rest of its weight (with 'fluid_pairs' the fluid
+    pushes it down with 1.20 times Archimedes and the contacts carry 3.2). Bounds:
+    0.9-1.05 of Archimedes."""
     dp, R = 0.01, 0.04
     s = _tank_with_grain(dp, 2000.0, R + dp)
     s.grain_pressure = "solid_pairs"

@@ -425,12 +425,13 @@ def sensitivity(runs):
     return ("\n### Sensitivity: what holds the boulders back (phi = "
             f"{SENSITIVITY_PHI})\n\n`python validation/debris.py --phi '' --sensitivity` "
             "(runs in validation/runs/debris_sensitivity/): the same slug with one property "
-            "of the boulders, or the model of the fluid's pressure on them, changed: " + ", ".join(_sensitivity_label(s) for s in sens)
+            "of the boulders, or the model of the fluid's pressure on them, changed: "
+            + ", ".join(_sensitivity_label(s) for s in sens)
             + " (friction: Coulomb, bed and boulder-boulder; tan(theta) = "
             f"{math.tan(math.radians(base[0]['params']['slope_deg'])):.2f}; the matrix: "
             f"{base[0]['params']['rho']:.0f} kg/m^3).\n\n"
-            + table(["grain pressure", "friction", "boulder density", "U_f (m/s)", "h_max (m)", "Fr",
-                     "mean velocity (m/s)",
+            + table(["grain pressure", "friction", "boulder density", "U_f (m/s)",
+                     "h_max (m)", "Fr", "mean velocity (m/s)",
                      "boulder samples on the bed", "mean boulder speed (m/s)"], rows) + "\n"
             + ("".join(f"\nNot completed: {f}\n" for f in failed) if failed else ""))
 

@@ -10,9 +10,9 @@ fluid in reach, and their neighbours, that computes in a single sweep of memory
   (r^2 + eta^2)| (the force and acoustic time-step criteria), so no serial reduction
   follows the pass.
 
-Fluid particles see fluid and solid neighbours; solid particles interact with solids
-only through the gap pressure below. The force of the fluid on the solids is summed where the pair is evaluated, on
-the fluid side: each fluid-solid pair adds its reaction -m_a (pf r_ab + vf w_ab) to the
+Fluid particles see fluid and solid neighbours; solids see solids only through the gap
+pressure below. The force of the fluid on the solids is summed where the pair is evaluated,
+on the fluid side: each fluid-solid pair adds its reaction -m_a (pf r_ab + vf w_ab) to the
 force of the solid's body (and, in a scene with grains, its torque about the body's centre,
 from the lever arm `arm` = r_b - X that bodies/coupling.py sets), into one
 (bodies, 6) row of `body_buf` per chunk (thread), reduced afterwards. So the body's force
@@ -26,7 +26,7 @@ pairs; with 2000 grains in 100k fluid particles that was 1.5 M extra pair visits
 Gaps between solids (grain_pressure = 'solid_pairs'): a gap under ~2h between a grain and
 a wall or another grain holds no resolved fluid, so with fluid pairs alone the pressure
 that should push across it is missing (a disk touching the bed feels -1.24 x its buoyancy,
-tests/test_grains.py). With 'solid_pairs' a grain's solids also exchange the pressure pair
+tests/test_grain_gaps.py). With 'solid_pairs' a grain's solids also exchange the pressure pair
 with other bodies' solids in reach, each with its own (mDBC) pressure, so the other body's
 particles stand in for the fluid the gap cannot hold, as they do for the fluid; the pair
 acts and reacts exactly. Only pressure: friction across a closed gap is the contacts'.
@@ -211,9 +211,10 @@ def solid_pressure_sums(a, pos, rho, press, mass, body_of, arm, exchange, near, 
     of other bodies in reach (those with fluid in reach, near[j - n_fluid], so their
     pressure is fitted), in the symmetric form of the fluid pairs (momentum_pair): a gap
     under ~2h holds no fluid, and the other body's particles, with their mDBC pressure,
-    stand in for it as they do for the fluid. The force on a's body is added here; on
-    j's body too where j does not exchange (a wall: its items do not visit solids), else
-    by j's own visit, so each pair acts and reacts once. Returns the candidates visited."""
+    stand in for it as they do for the fluid. The force (and torque) on a's body is added
+    here; on j's body too where j does not exchange (a wall: its items do not visit
+    solids), else by j's own visit, so each pair acts and reacts once. Returns the
+    candidates visited."""
     h, inv_h, f_coef = k[0], k[1], k[2]
     cut2 = k[5]
     xa, ya, za = point_xyz(pos[a], dim)
@@ -257,6 +258,10 @@ def solid_pressure_sums(a, pos, rho, press, mass, body_of, arm, exchange, near, 
                 bbuf[bj, 0] -= fx
                 bbuf[bj, 1] -= fy
                 bbuf[bj, 2] -= fz
+                if torques:
+                    bbuf[bj, 3] -= arm[j, 1] * fz - arm[j, 2] * fy
+                    bbuf[bj, 4] -= arm[j, 2] * fx - arm[j, 0] * fz
+                    bbuf[bj, 5] -= arm[j, 0] * fy - arm[j, 1] * fx
     return visited
 
 
@@ -273,6 +278,7 @@ def pair_pass(variant):
     solid_pressure = variant.grain_pressure == "solid_pairs"
     shifting = flags[5]
     renormalised = flags[6]
+    torques = flags[7]
 
     @njit(cache=True, parallel=True, fastmath=FASTMATH)
     def pair_kernel(pos, vel, vel_visc, rho, inv_rho, press, mass, kind, n_fluid, active,
@@ -361,7 +367,7 @@ def pair_pass(variant):
                 if solid_pressure and modelled[body_of[a]] > 0.0:
                     work[item] = solid_pressure_sums(a, pos, rho, press, mass, body_of, arm,
                                                      modelled, near, n_fluid,
-                                                     solid_start, st, k, dim, flags[7],
+                                                     solid_start, st, k, dim, torques,
                                                      cell_lo, cell_hi, run_shift, bbuf)
                     continue
                 if kind[a] != WALL_DBC:
