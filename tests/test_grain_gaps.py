@@ -147,3 +147,25 @@ def test_solid_pairs_act_and_react_exactly():
     assert np.abs(exchange[rows["c"]]).max() < 1e-12 * scale
     # the disk on the floor is pushed up, its neighbour sideways away from it
     assert exchange[rows["a"], 2] > 0 and exchange[rows["b"], 0] > 0
+
+
+def test_grain_pressure_refuses_what_it_cannot_serve():
+    """An unknown model name and a DBC grain (no mDBC fit to read the pressure from) are
+    refused at build time, naming the parameter and the fix."""
+    from sphdem import SceneError
+    from sphdem.build import build
+
+    def scene(model, grain_model):
+        s = Scene(dim=2, dp=0.01, fluid=Fluid(nu=1e-2))
+        s.add_fluid(Box((0, 0, 0), (0.4, 0, 0.3)))
+        s.add_wall(Tank((0, 0, 0), (0.4, 0, 0.6)), name="tank")
+        s.add_grain(shapes.Disk(0.04), density=2000.0, position=(0.2, 0, 0.15), name="g",
+                    model=grain_model)
+        s.grain_pressure = model
+        return s
+
+    with pytest.raises(SceneError, match="grain_pressure='solid' is not a known"):
+        build(scene("solid", "mdbc"))
+    with pytest.raises(SceneError, match="model='dbc': use model='mdbc'"):
+        build(scene("solid_pairs", "dbc"))
+    build(scene("fluid_pairs", "dbc"))      # the default serves DBC grains as before
