@@ -115,8 +115,9 @@ _STANDARD = {"case", "status", "params", "n_particles", "n_fluid", "n_wall", "n_
 
 def sweep(case_path, sets, out, scheduler=None, workers=None, threads=1, progress=True,
           name_keys=()):
-    """Runs the grid (skipping completed runs; names as `grid`), writes out/sweep.csv,
-    returns its rows."""
+    """Runs the grid (skipping completed runs; names as `grid`), writes out/sweep.csv
+    (with the rows of earlier sweeps into `out` that this grid does not name), returns
+    this grid's rows."""
     module = load_case(case_path)
     runs = grid(sets, name_keys)
     for _, run_sets in runs:                 # bad keys or values fail before any run
@@ -168,16 +169,23 @@ def sweep(case_path, sets, out, scheduler=None, workers=None, threads=1, progres
     for name, _ in runs:
         row = {"run": name} | {k: values[name].get(k) for k in swept} | rows[name]
         table.append(row)
-    columns = ["run"] + swept + list(BASE_COLUMNS)
-    for row in table:
-        columns += [k for k in row if k not in columns]
     path = os.path.join(out, "sweep.csv")
+    # rows of earlier sweeps into the folder that this grid does not name stay in the table
+    earlier = []
+    if os.path.exists(path):
+        with open(path, newline="") as f:
+            earlier = [r for r in csv.DictReader(f) if r.get("run") not in rows]
+    columns = ["run"] + swept + list(BASE_COLUMNS)
+    for row in table + earlier:
+        columns += [k for k in row if k not in columns]
     tmp = atomic_path(path)
     with open(tmp, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=columns)
         w.writeheader()
         for row in table:
             w.writerow({k: _cell(row.get(k)) for k in columns})
+        for row in earlier:
+            w.writerow({k: row.get(k, "") for k in columns})
     os.replace(tmp, path)
     return table
 

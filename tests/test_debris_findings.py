@@ -15,12 +15,13 @@ PARAMS = dict(phi=0.0, h0=2.0, n_depth=20, slope_deg=10.0, g=9.81, rho=2000.0,
               material="limestone", friction=-1.0, boulder_density=-1.0)
 
 
-def surge(tmp_path, name, phi, fr, u_f, u_mix, v_b=None, budget=None, **params):
+def surge(tmp_path, name, phi, fr, u_f, u_mix, v_b=None, budget=None, gap=None, **params):
     folder = tmp_path / name
     folder.mkdir()
     if v_b is not None:
         (folder / "record.json").write_text(json.dumps(
-            {"boulders_on_bed": 0.9, "boulder_speed": v_b, "budget": budget}))
+            {"boulders_on_bed": 0.9, "boulder_speed": v_b, "budget": budget,
+             "bed_gap_dp": gap}))
     return {"dir": str(folder), "params": dict(PARAMS, phi=phi, **params), "froude": fr,
             "phi_slug": phi,
             "froude_spread": 0.02, "front_velocity": u_f, "front_velocity_spread": 0.05,
@@ -73,6 +74,15 @@ def test_the_buoyancy_shortfall_is_reported_only_when_there_is_one(tmp_path, mon
     text = debris.findings([pure, lifted])
     assert "More than Archimedes: phi = 0.2: the fluid carries 135% of the Archimedes" in text
     assert "the pure matrix's 3.00 over 1.64" in text         # 3.0 / 1.83
+    assert "cushion" not in text            # fluid pairs, no gaps recorded: no explanation
+    on_cushion = surge(tmp_path, "g", 0.2, 0.48, 1.64, 1.83, v_b=1.62, budget=budget(1.35),
+                       gap=[0.21, 0.39, 1.26], grain_pressure="solid_pairs")
+    text = debris.findings([pure, on_cushion])
+    assert "the boulders ride 0.39 dp above the bed" in text
+    assert "With phi = 0.2 the boulders float on a pressure cushion" in text
+    high = surge(tmp_path, "h", 0.2, 0.48, 1.64, 1.83, v_b=1.62, budget=budget(1.35),
+                 gap=[1.5, 3.0, 6.0], grain_pressure="solid_pairs")
+    assert "cushion" not in debris.findings([pure, high])     # lifted by more than dp
     none = surge(tmp_path, "d", 0.4, 0.22, 0.74, 0.85, v_b=0.65, budget=None)
     assert "No force budget for phi = 0.4" in debris.findings([pure, short, none])
 

@@ -7,9 +7,8 @@ import math
 
 import numpy as np
 import pytest
-from scipy.spatial import cKDTree
 
-from sphdem import Box, Fluid, Scene, Tank
+from sphdem import Box, Fluid, Plane, Scene, Tank
 from sphdem.bodies import shapes
 from sphdem.fluid.interaction import pair_pass
 from sphdem.kernels import wendland_alpha, wendland_f
@@ -78,15 +77,22 @@ def test_a_heavy_disk_settles_onto_the_floor_with_solid_pairs():
         weight, rel=0.01)
 
 
-def _three_disks():
-    """A tank at rest with three fixed disks (R = 4 dp): 'a' on the floor, 'b' beside it
-    0.1 dp away, 'c' in mid-water 11 dp from everything."""
-    dp, R = 0.01, 0.04
+def _three_disks(periodic):
+    """A tank at rest (or a floor under a channel periodic in x) with three fixed disks
+    (R = 4 dp): 'a' on the floor, 'b' beside it 0.1 dp away (across the periodic boundary
+    in the channel), 'c' in mid-water 11 dp from everything."""
+    dp, R, L = 0.01, 0.04, 0.4
     s = Scene(dim=2, dp=dp, fluid=Fluid(nu=1e-2))
-    s.add_fluid(Box((0, 0, 0), (0.4, 0, 0.3)))
-    s.add_wall(Tank((0, 0, 0), (0.4, 0, 0.6)), name="tank")
-    for name, x, z in (("a", 0.15, R), ("b", 0.15 + 2 * R + 0.1 * dp, R),
-                       ("c", 0.3, R + 0.11 + 2 * R)):
+    s.add_fluid(Box((0, 0, 0), (L, 0, 0.3)))
+    if periodic:
+        s.set_periodic("x", 0.0, L)
+        s.add_wall(Plane((0, 0, 0), (0, 0, 1), (0, 0, 0), (L, 0, 0)), name="floor")
+        s.domain = ((0.0, 0, -0.05), (L, 0, 0.4))
+        xa, xb = 0.02, 0.02 - 2 * R - 0.1 * dp + L
+    else:
+        s.add_wall(Tank((0, 0, 0), (L, 0, 0.6)), name="tank")
+        xa, xb = 0.15, 0.15 + 2 * R + 0.1 * dp
+    for name, x, z in (("a", xa, R), ("b", xb, R), ("c", 0.2, R + 0.11 + 2 * R)):
         s.add_grain(shapes.Disk(R), density=2000.0, position=(x, 0, z), name=name,
                     motion="fixed")
     s.grain_pressure = "solid_pairs"
@@ -95,58 +101,72 @@ def _three_disks():
 
 
 def _brute_force_solid_pairs(stepper):
-    """Per body, the force of the solid-solid pressure pairs summed by plain numpy: every
-    grain solid a in the fluid's reach with every solid j of another body in reach closer
-    than 2h, -m_a m_j (P_a + P_j) / (rho_a rho_j) F(r) r_aj on a's body, its opposite on
-    j's where j is a wall's (a grain's j adds its own side)."""
+    """Per body, the force and torque of the solid-solid pressure pairs summed by plain
+    numpy: every grain solid a in the fluid's reach with every solid j of another body in
+    reach closer than 2h (the nearest periodic image), -m_a m_j (P_a + P_j) /
+    (rho_a rho_j) F(r) r_aj on a's body, with its torque arm_a x f about the body's centre,
+    and the opposite on j's where j is a wall's (a grain's j adds its own side)."""
     a = stepper.state.arrays
-    nf, p = stepper.n_fluid, stepper.p
-    solids = nf + np.flatnonzero(stepper.near)
-    body = a["wall_id"]
+    p = stepper.p
+    s = stepper.n_fluid + np.flatnonzero(stepper.near)
+    body = a["wall_id"][s]
     rigid = stepper.state.bodies["rigid"].astype(bool)
-    pos = a["pos"]
+    d = a["pos"][s][:, None, :] - a["pos"][s][None, :, :]
+    for k in range(p.dim):
+        if p.periodic[k]:
+            length = p.domain_hi[k] - p.domain_lo[k]
+            d[..., k] -= length * np.round(d[..., k] / length)
+    r = np.linalg.norm(d, axis=2)
     alpha = wendland_alpha(p.h, p.dim)
-    out = np.zeros((stepper.n_bodies, 3))
-    tree = cKDTree(pos[solids])
-    for i, j in tree.query_pairs(2.0 * p.h, output_type="ndarray"):
-        for u, v in ((solids[i], solids[j]), (solids[j], solids[i])):
-            if body[u] == body[v] or not rigid[body[u]]:
-                continue
-            r = pos[u] - pos[v]
-            f = wendland_f(float(np.linalg.norm(r)), p.h, alpha)
-            force = -a["mass"][u] * a["mass"][v] * (stepper.press[u] + stepper.press[v]) / (
-                a["rho"][u] * a["rho"][v]) * f * r
-            out[body[u], [0, 2]] += force
-            if not rigid[body[v]]:
-                out[body[v], [0, 2]] -= force
-    return out
+    pair = (r < 2.0 * p.h) & (body[:, None] != body[None, :]) & rigid[body][:, None]
+    u, v = np.nonzero(pair)
+    f_of_r = np.array([wendland_f(float(x), p.h, alpha) for x in r[u, v]])
+    mass, press, rho = a["mass"][s], stepper.press[s], a["rho"][s]
+    scale = -mass[u] * mass[v] * (press[u] + press[v]) / (rho[u] * rho[v]) * f_of_r
+    force = np.zeros((len(u), 3))
+    force[:, [0, 2]] = scale[:, None] * d[u, v]
+    arm = stepper.arm[s]
+    out_f = np.zeros((stepper.n_bodies, 3))
+    out_t = np.zeros((stepper.n_bodies, 3))
+    np.add.at(out_f, body[u], force)
+    np.add.at(out_t, body[u], np.cross(arm[u], force))
+    wall = ~rigid[body[v]]
+    np.add.at(out_f, body[v][wall], -force[wall])
+    np.add.at(out_t, body[v][wall], -np.cross(arm[v][wall], force[wall]))
+    return out_f, out_t
 
 
 @pytest.mark.slow
-def test_solid_pairs_act_and_react_exactly():
-    """On one state, the forces with 'solid_pairs' less those with 'fluid_pairs' are the
-    solid-solid pressure pairs: they match the brute-force sum to 1e-9 of the largest,
-    sum to zero over the bodies (tank and grains) to 1e-12 of it, and are zero on the disk
-    with no other solid in reach (to 1e-12 of it: the two passes sum that disk's fluid
-    pairs in chunks of different bounds, so in another order)."""
-    sim = Simulation(_three_disks(), progress=False)
+@pytest.mark.parametrize("periodic", [False, True])
+def test_solid_pairs_act_and_react_exactly(periodic):
+    """On one state, the forces and torques with 'solid_pairs' less those with
+    'fluid_pairs' are the solid-solid pressure pairs: they match the brute-force sum to
+    1e-9 of the largest (across a periodic boundary too), the forces sum to zero over the
+    bodies (walls and grains) to 1e-12 of it, and the disk with no other solid in reach
+    gets none of them (to 1e-12: the two passes may sum its fluid pairs in another
+    order)."""
+    sim = Simulation(_three_disks(periodic), progress=False)
     sim.run()
     st = sim.stepper
     t = st.state.time
     st.rates(t)
-    with_solids = st.state.bodies["force"].copy()
-    expected = _brute_force_solid_pairs(st)
+    force, torque = st.state.bodies["force"].copy(), st.state.bodies["torque"].copy()
+    expected_f, expected_t = _brute_force_solid_pairs(st)
     st._pair = pair_pass(st.p.variant._replace(grain_pressure="fluid_pairs"))
     st.rates(t)
-    exchange = with_solids - st.state.bodies["force"]
+    exchange = force - st.state.bodies["force"]
+    exchange_t = torque - st.state.bodies["torque"]
     scale = np.abs(exchange).max()
     rows = {name: k for k, name in enumerate(st.p.body_names)}
     assert scale > 0.1 * 1000 * 9.81 * math.pi * 0.04 ** 2     # a tenth of a disk's buoyancy
-    assert np.abs(exchange - expected).max() < 1e-9 * scale
+    assert np.abs(exchange - expected_f).max() < 1e-9 * scale
+    grains = [rows[n] for n in "abc"]
+    assert np.abs(exchange_t - expected_t)[grains].max() < 1e-9 * scale * 0.04
     assert np.abs(exchange.sum(axis=0)).max() < 1e-12 * scale
     assert np.abs(exchange[rows["c"]]).max() < 1e-12 * scale
     # the disk on the floor is pushed up, its neighbour sideways away from it
-    assert exchange[rows["a"], 2] > 0 and exchange[rows["b"], 0] > 0
+    assert exchange[rows["a"], 2] > 0
+    assert exchange[rows["b"], 0] * (-1 if periodic else 1) > 0
 
 
 def test_grain_pressure_refuses_what_it_cannot_serve():

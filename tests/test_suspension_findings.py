@@ -111,3 +111,7 @@ def test_the_gap_pressure_change_is_called_against_the_seed_spread():
             in text
         assert f"the change is {verdict} d8_long's seed spread (2.4 %)" in text
         assert "gaps under 2h 0.30 against 0.40" in text
+    stats["d8_long"] = ({"runs": [run(0.2, 1, 1.52)], "pure": None},
+                        {"by_phi": {0.2: row(0.2, 1.52, -0.03, seeds=1)}})
+    text = suspension.findings(stats)
+    assert "d8_long has one seed: no spread to judge by" in text and "nan" not in text

@@ -43,6 +43,10 @@ def test_sweep_runs_gathers_reports_failures_and_resumes(tmp_path):
     # the CLI exits 3 when a run failed, and names it
     assert main(["sweep", CASE, "--set", "n_depth=8", "--set", "t_end=0.05", "--set",
                  "wall=nonsense", "--out", out, "--quiet"]) == 3
+    # a later sweep into the folder keeps the earlier runs' rows in the table
+    table = {r["run"]: r for r in csv.DictReader(open(os.path.join(out, "sweep.csv")))}
+    assert set(table) == set(by) | {"run"}
+    assert table["n_depth=10_wall=mdbc"]["status"] == "completed"
 
 
 def test_sweep_continues_an_interrupted_run_from_its_checkpoint(tmp_path):

@@ -342,14 +342,17 @@ def findings(runs):
 
 def _lifted_text(lifted, pure):
     """The runs whose fluid force normal to the bed is more than Archimedes': where the
-    boulders ride, what carries them, what is known of that lift, and the mixture's speed
-    against the pure matrix's as an effective viscosity (a viscous film's speed goes as
-    1 / mu) beside Krieger-Dougherty's for disks at the placed fraction."""
+    boulders ride, what carries them, the mixture's speed against the pure matrix's as an
+    effective viscosity (a viscous film's speed goes as 1 / mu) beside Krieger-Dougherty's
+    for disks at the placed fraction, and, for solid_pairs runs whose boulders ride under
+    one dp off the bed, what is known of that cushion."""
     from sphdem.analytic import krieger_dougherty
-    parts = []
+    parts, cushion = [], []
     for label, s, b in lifted:
         rec = boulder_record(s)
         gap = rec.get("bed_gap_dp")
+        if gap and gap[1] < 1.0 and grain_pressure(s["params"]) == "solid_pairs":
+            cushion.append(label)
         parts.append(f"{label}: the fluid carries {b['fluid_n'] / b['archimedes_submerged']:.0%} "
                      f"of the Archimedes force and the contacts "
                      f"{b['contact_n'] / b['weight_n']:.0%} of the weight; "
@@ -361,14 +364,17 @@ def _lifted_text(lifted, pure):
                      f"{pure['mean_velocity'] / s['mean_velocity']:.2f}, against "
                      f"Krieger-Dougherty's mu_r = {krieger_dougherty(s['phi_slug']):.2f} at "
                      f"phi = {s['phi_slug']:.2f} (phi_m 0.82)")
-    return ("More than Archimedes: " + "; ".join(parts) + ". The boulders float on a "
-            "pressure cushion thinner than the particle spacing, which the method does not "
-            "resolve; it comes with the flow, since a free disk of twice the fluid's density "
-            "settles onto the floor of a tank at rest with the same model "
-            "(tests/test_grain_gaps.py, test_a_heavy_disk_settles_onto_the_floor_with_solid_"
-            "pairs). Whether a boulder sliding over the bed in this matrix would be lifted "
-            "that much (a cylinder sliding by a wall in Stokes flow feels no lift) is not "
-            "established by these runs.")
+    text = "More than Archimedes: " + "; ".join(parts) + "."
+    if cushion:
+        text += (" With " + ", ".join(cushion) + " the boulders float on a pressure "
+                 "cushion thinner than the particle spacing, which the method does not "
+                 "resolve; it comes with the flow, since a free disk of twice the fluid's "
+                 "density settles onto the floor of a tank at rest with the same model "
+                 "(tests/test_grain_gaps.py, test_a_heavy_disk_settles_onto_the_floor_with_"
+                 "solid_pairs). Whether a boulder sliding over the bed in this matrix would be "
+                 "lifted that much (a cylinder sliding by a wall in Stokes flow feels no lift) "
+                 "is not established by these runs.")
+    return text
 
 
 def _span_pct(values):

@@ -444,8 +444,7 @@ def _gap_pressure_bullet(stats):
     rows = _level_rows(stats, "d8_solid_pairs")
     parts = []
     for phi, row in rows.items():
-        run = next((r for r in _level_runs(stats, "d8_solid_pairs")
-                    if round(r["params"]["phi"], 6) == phi), None)
+        run = _seed1(stats, "d8_solid_pairs", phi)
         base = _seed1(stats, "d8_long", phi)
         if run is None or base is None:
             continue
@@ -455,9 +454,11 @@ def _gap_pressure_bullet(stats):
         parts.append(
             f"phi = {phi:g}: mu_r {run['mu_r']:.3f} against {base['mu_r']:.3f} "
             f"({_pct(change)}; {_pct(row['kd_rel_error'])} from KD, "
-            f"{_pct(base['mu_r'] / row['kd'] - 1.0)} with fluid pairs); the change is "
-            + ("within" if abs(change) <= spread_rel else "beyond")
-            + f" d8_long's seed spread ({100 * spread_rel:.1f} %); gaps under 2h "
+            f"{_pct(base['mu_r'] / row['kd'] - 1.0)} with fluid pairs)"
+            + ((("; the change is within" if abs(change) <= spread_rel else
+                 "; the change is beyond") + f" d8_long's seed spread ({100 * spread_rel:.1f} %)")
+               if math.isfinite(spread_rel) else "; d8_long has one seed: no spread to judge by")
+            + "; gaps under 2h "
             f"{run['unresolved_gap_fraction']:.2f} against {base['unresolved_gap_fraction']:.2f}")
     if not parts:
         return None

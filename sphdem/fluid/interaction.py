@@ -205,7 +205,7 @@ def neighbour_sums(a_fluid, b_fluid, flags, k, pa_, sums, b0, b1, sx, sy, sz,
 
 
 @njit(cache=True, inline="always", fastmath=FASTMATH)
-def solid_pressure_sums(a, pos, rho, press, mass, body_of, arm, exchange, near, n_fluid,
+def solid_pressure_sums(a, pos, inv_rho, press, mass, body_of, arm, exchange, near, n_fluid,
                         solid_start, st, k, dim, torques, cell_lo, cell_hi, run_shift, bbuf):
     """grain_pressure = 'solid_pairs': the pressure pairs of grain solid a with the solids
     of other bodies in reach (those with fluid in reach, near[j - n_fluid], so their
@@ -214,7 +214,8 @@ def solid_pressure_sums(a, pos, rho, press, mass, body_of, arm, exchange, near, 
     stand in for it as they do for the fluid. The force (and torque) on a's body is added
     here; on j's body too where j does not exchange (a wall: its items do not visit
     solids), else by j's own visit, so each pair acts and reacts once. Returns the
-    candidates visited."""
+    candidates visited. The pair's factor is built from commutative products of a's and
+    j's values, so both visits of a grain-grain pair compute the same magnitude."""
     h, inv_h, f_coef = k[0], k[1], k[2]
     cut2 = k[5]
     xa, ya, za = point_xyz(pos[a], dim)
@@ -222,7 +223,7 @@ def solid_pressure_sums(a, pos, rho, press, mass, body_of, arm, exchange, near, 
     three_d = dim == 3
     ba = body_of[a]
     pa = press[a]
-    inv_rhoa = 1.0 / rho[a]
+    inv_rhoa = inv_rho[a]
     ma = mass[a]
     visited = 0
     nr = stencil_runs(xa, ya, za, st, cell_lo, cell_hi, run_shift)
@@ -243,7 +244,7 @@ def solid_pressure_sums(a, pos, rho, press, mass, body_of, arm, exchange, near, 
             t = 1.0 - 0.5 * math.sqrt(r2) * inv_h
             fab = f_coef * t * t * t
             # m_a times the pressure acceleration of a from j (momentum_pair's form)
-            s = -ma * mass[j] * (pa + press[j]) * inv_rhoa / rho[j] * fab
+            s = -(ma * mass[j]) * (pa + press[j]) * (inv_rhoa * inv_rho[j]) * fab
             fx = s * rx
             fy = s * ry
             fz = s * rz
@@ -365,7 +366,7 @@ def pair_pass(variant):
             for item in range(max(bounds[c], n_fluid), bounds[c + 1]):
                 a = active[item - n_fluid]
                 if solid_pressure and modelled[body_of[a]] > 0.0:
-                    work[item] = solid_pressure_sums(a, pos, rho, press, mass, body_of, arm,
+                    work[item] = solid_pressure_sums(a, pos, inv_rho, press, mass, body_of, arm,
                                                      modelled, near, n_fluid,
                                                      solid_start, st, k, dim, torques,
                                                      cell_lo, cell_hi, run_shift, bbuf)
