@@ -37,6 +37,14 @@ from .output.vtk import to_xyz, write_pvd, write_vtp
 from .output.xdmf import entries_from_frames, write_xdmf
 from .stepper import MACH_WARN, SimulationUnstable, Stepper
 
+# scheme settings a checkpoint records, so a run resumed under another one says so: the
+# value of checkpoints written before the setting existed, and what the change does
+RESTART_SCHEMES = {
+    "mdbc_refit": ("stage", "the two agree to ~1e-5, tests/test_mdbc_refit.py"),
+    "grain_pressure": ("fluid_pairs", "the pressure across gaps under 2h between solids "
+                                      "changes, tests/test_grain_gaps.py"),
+}
+
 
 class EvaluateFailed(RuntimeError):
     """The case's evaluate() raised after a completed run; summary.json was written."""
@@ -210,19 +218,20 @@ class Simulation:
                 "limiters": dict(self.limiters),
                 "probes": {k: v["rows"] for k, v in self.probes.series.items()},
                 "next_probe": self.next_probe, "next_frame": self.next_frame,
-                "n_particles": self.stepper.state.n, "mdbc_refit": self.params.mdbc_refit}
+                "n_particles": self.stepper.state.n,
+                **{key: getattr(self.params, key) for key in RESTART_SCHEMES}}
 
     def _restore(self, directory):
         arrays, t, step, book, bodies = read_restart(directory)
         check_restart_case(directory, book, self.case_name)
-        # checkpoints before mdbc_refit existed fitted at both stages
-        written = book.get("mdbc_refit", "stage")
-        if written != self.params.mdbc_refit:
-            self.info.setdefault("warnings", []).append(
-                f"resumed with mdbc_refit={self.params.mdbc_refit!r} from a checkpoint "
-                f"written with {written!r}: the run changes scheme at t = {t:.6g} s (the two "
-                f"agree to ~1e-5, tests/test_mdbc_refit.py); set scene.mdbc_refit = "
-                f"{written!r} to continue as it started")
+        for key, (before, what) in RESTART_SCHEMES.items():
+            written = book.get(key, before)
+            now = getattr(self.params, key)
+            if written != now:
+                self.info.setdefault("warnings", []).append(
+                    f"resumed with {key}={now!r} from a checkpoint written with "
+                    f"{written!r}: the run changes scheme at t = {t:.6g} s ({what}); set "
+                    f"scene.{key} = {written!r} to continue as it started")
         st = self.stepper.state
         if arrays["pos"].shape != st.arrays["pos"].shape:
             old = book.get("case_params", {})
