@@ -52,6 +52,11 @@ def test_the_target_verdict_follows_the_long_runs():
     assert "The closest call is phi = 0.40, 4.0 points inside the bound" in met
     missed = suspension.findings(scene(-0.15))
     assert "Beyond 10 % of Krieger-Dougherty (phi_m = 0.82) at phi = 0.40" in missed
+    # seeds 2.55 x (0.97, 1, 1.03): standard error 0.044, 1.5 % of KD = 2.55 / 0.85
+    assert "(5.0 points past the bound, against a standard error of the mean of 1.5 %)" \
+        in missed
+    near = suspension.findings(scene(-0.105))
+    assert "0.5 points past the bound" in near and "within one standard error of it" in near
     assert "target is met" not in missed
     partial = suspension.findings(scene(-0.06, long_phis=(0.1,)))
     assert "The target cannot be judged yet: phi = 0.2, 0.3, 0.4 not run" in partial

@@ -241,6 +241,18 @@ def _seed_values(stats, level, phi, key="mu_r"):
                      if round(r["params"]["phi"], 6) == phi], float)
 
 
+def _miss_margin(row, sem):
+    """' (X points past the bound, ...)' of a fraction whose mean misses the 10 % target,
+    with the mean's standard error where it has one."""
+    past = abs(row["kd_rel_error"]) - 0.10
+    se = sem / row["kd"]
+    if not math.isfinite(se):
+        return f" ({100 * past:.1f} points past the bound)"
+    return (f" ({100 * past:.1f} points past the bound, against a standard error of the mean "
+            f"of {100 * se:.1f} %" + (": within one standard error of it" if se > past else "")
+            + ")")
+
+
 def _steady_bullet(stats, long_rows):
     """The long runs against KD: the target verdict over every fraction the level names,
     with the margin against the mean's standard error."""
@@ -263,14 +275,14 @@ def _steady_bullet(stats, long_rows):
             " a fraction): mu_r = " + "; ".join(
                 f"{r['mu_r']:.3f} ± {r['mu_r_seed_std']:.3f} at phi = {r['phi_placed']:.2f} "
                 f"({_pct(r['kd_rel_error'])} from KD)" for r in rows) + ". ")
-    missed = [r for r in rows if abs(r["kd_rel_error"]) > 0.10]
+    missed = [q for q in wanted if q in long_rows and abs(long_rows[q]["kd_rel_error"]) > 0.10]
     if missing:
         text += ("The target cannot be judged yet: phi = " + ", ".join(f"{q:g}" for q in missing)
                  + " not run. ")
     elif missed:
         text += ("Beyond 10 % of Krieger-Dougherty (phi_m = 0.82) at " + ", ".join(
-            f"phi = {r['phi_placed']:.2f}" for r in missed) + ": the issue's target is not "
-            "met there. ")
+            f"phi = {long_rows[q]['phi_placed']:.2f}" + _miss_margin(long_rows[q], sem[q])
+            for q in missed) + ": the issue's target is not met there. ")
     else:
         phi_w = max(sem, key=lambda q: abs(long_rows[q]["kd_rel_error"]))
         worst = long_rows[phi_w]
