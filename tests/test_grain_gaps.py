@@ -195,17 +195,14 @@ def test_grain_pressure_refuses_what_it_cannot_serve():
 def test_resuming_under_the_other_grain_pressure_is_reported(tmp_path):
     """A checkpoint records its grain_pressure; a run resumed from it under the other model
     says so in its summary's warnings (as for mdbc_refit, tests/test_mdbc_refit.py)."""
-    out = str(tmp_path / "run")
+    from test_mdbc_refit import resumed_warnings
 
     def scene(model, t_end):
         s = _tank_with_grain(0.01, 2000.0, 0.05)
         s.grain_pressure, s.t_end, s.output_interval = model, t_end, 0.01
         return s
-    Simulation(scene("fluid_pairs", 0.01), out=out, progress=False).run()
-    same = Simulation(scene("fluid_pairs", 0.02), out=out, progress=False)
-    same.run(restart=out)
-    assert not [w for w in same.summary["warnings"] if "grain_pressure" in w]
-    other = Simulation(scene("solid_pairs", 0.03), out=out, progress=False)
-    other.run(restart=out)
-    assert [w for w in other.summary["warnings"]
+    same, other = resumed_warnings(scene, str(tmp_path / "run"), "fluid_pairs",
+                                   "solid_pairs")
+    assert not [w for w in same if "grain_pressure" in w]
+    assert [w for w in other
             if "resumed with grain_pressure='solid_pairs'" in w and "'fluid_pairs'" in w]

@@ -77,21 +77,28 @@ def test_restart_from_the_first_frame_is_bit_for_bit():
         assert np.array_equal(resumed.state.by_pid(name), full.state.by_pid(name)), name
 
 
+def resumed_warnings(scene, out, first, second):
+    """Runs scene(first, t_end=0.01) into `out`, resumes it under `first` to 0.02, then
+    under `second` to 0.03; returns the two resumed runs' summary warnings."""
+    from sphdem.run import Simulation
+    Simulation(scene(first, 0.01), out=out, progress=False).run()
+    warnings = []
+    for setting, t_end in ((first, 0.02), (second, 0.03)):
+        sim = Simulation(scene(setting, t_end), out=out, progress=False)
+        sim.run(restart=out)
+        warnings.append(sim.summary["warnings"])
+    return warnings
+
+
 def test_resuming_under_the_other_scheme_is_reported(tmp_path):
     """A checkpoint records its mdbc_refit; a run resumed from it under the other one says
     so in its summary's warnings (the schemes agree, but the run is not the one it began)."""
-    from sphdem.run import Simulation
     module = load_case(os.path.join(CASES, "couette_2d.py"))
-    out = str(tmp_path / "run")
 
     def scene(refit, t_end):
         s = module.build(apply_overrides(module.PARAMS, {"n_gap": 10}))
         s.mdbc_refit, s.t_end, s.output_interval = refit, t_end, 0.01
         return s
-    Simulation(scene("stage", 0.01), out=out, progress=False).run()
-    same = Simulation(scene("stage", 0.02), out=out, progress=False)
-    same.run(restart=out)
-    assert not [w for w in same.summary["warnings"] if "mdbc_refit" in w]
-    other = Simulation(scene("step", 0.03), out=out, progress=False)
-    other.run(restart=out)
-    assert [w for w in other.summary["warnings"] if "mdbc_refit='step'" in w]
+    same, other = resumed_warnings(scene, str(tmp_path / "run"), "stage", "step")
+    assert not [w for w in same if "mdbc_refit" in w]
+    assert [w for w in other if "mdbc_refit='step'" in w]
