@@ -289,10 +289,12 @@ def findings(runs):
                  if not big else " and ".join(_sensitivity_label(sens[n]) for n in big)
                  + " accounts for most of it.")
         out.append(text)
-    budgets = [(s, boulder_record(s)["budget"]) for s in laden]
+    # each run's record read once: the budget, the gaps and the share on the bed
+    records = {s["dir"]: boulder_record(s) for s in laden + list(sens.values())}
+    budgets = [(s, records[s["dir"]]["budget"]) for s in laden]
     with_budget = [(f"phi = {s['params']['phi']:g}", s, b) for s, b in budgets if b]
-    sens_budgets = [(s, boulder_record(s)["budget"]) for s in sens.values()]
-    with_budget += [(_sensitivity_label(s), s, b) for s, b in sens_budgets if b]
+    with_budget += [(_sensitivity_label(s), s, records[s["dir"]]["budget"])
+                    for s in sens.values() if records[s["dir"]]["budget"]]
     if with_budget:
         text = ("The boulders' force budget over the window (sums over the boulders): "
                 + "; ".join(_budget_text(label, s, b) for label, s, b in with_budget) + ".")
@@ -318,14 +320,14 @@ def findings(runs):
         lifted = [(label, s, b) for label, s, b in with_budget
                   if b["fluid_n"] > LIFTED * b["archimedes_submerged"]]
         if lifted:
-            text += " " + _lifted_text(lifted, p0)
+            text += " " + _lifted_text(lifted, p0, records)
         out.append(text)
     missing = [f"{s['params']['phi']:g}" for s, b in budgets if not b]
     if missing:
         out.append("No force budget for phi = " + ", ".join(missing) + ": their grains.h5 is "
                    "over the archive's limit and was made before record.json kept the budget "
                    "(a re-run keeps it).")
-    on_bed = [(s, boulders_on_bed(s)[0]) for s in laden]
+    on_bed = [(s, records[s["dir"]]["boulders_on_bed"]) for s in laden]
     sit = [f"{s['params']['phi']:g}" for s, q in on_bed if q >= ON_BED_SHARE]
     out.append(
         "Share of the window's boulder samples within 0.1 dp "
@@ -340,16 +342,17 @@ def findings(runs):
     return "\nFindings.\n\n" + "\n\n".join(out) + "\n"
 
 
-def _lifted_text(lifted, pure):
+def _lifted_text(lifted, pure, records):
     """The runs whose fluid force normal to the bed is more than Archimedes': where the
     boulders ride, what carries them, the mixture's speed against the pure matrix's as an
     effective viscosity (a viscous film's speed goes as 1 / mu) beside Krieger-Dougherty's
     for disks at the placed fraction, and, for solid_pairs runs whose boulders ride under
-    one dp off the bed, what is known of that cushion."""
+    one dp off the bed, what is known of that cushion (records: boulder_record by run
+    folder)."""
     from sphdem.analytic import krieger_dougherty
     parts, cushion = [], []
     for label, s, b in lifted:
-        rec = boulder_record(s)
+        rec = records[s["dir"]]
         gap = rec.get("bed_gap_dp")
         if gap and gap[1] < 1.0 and grain_pressure(s["params"]) == "solid_pairs":
             cushion.append(label)
