@@ -40,9 +40,13 @@ def _axes(sets):
     return axes
 
 
+def _named(axes, name_keys):
+    return [key for key, values in axes if len(values) > 1 or key in name_keys]
+
+
 def named_keys(sets, name_keys=()):
     """The keys a run's name holds: those swept (more than one value) and name_keys."""
-    return [key for key, values in _axes(sets) if len(values) > 1 or key in name_keys]
+    return _named(_axes(sets), name_keys)
 
 
 def grid(sets, name_keys=()):
@@ -50,7 +54,7 @@ def grid(sets, name_keys=()):
     run's name holds `named_keys`, so runs added to a grid later (more seeds at one phi)
     can be named as the grid's."""
     axes = _axes(sets)
-    named = named_keys(sets, name_keys)
+    named = _named(axes, name_keys)
     runs = []
     for combo in itertools.product(*[[(k, v) for v in values] for k, values in axes]):
         name = "_".join(f"{k}={v}" for k, v in combo if k in named) or "run"
