@@ -210,7 +210,8 @@ class Simulation:
             self.grains.write_csv(os.path.join(self.out, "grains.csv"), self.grain_described)
         self.frame += 1
         if self.checkpoint:
-            write_checkpoint(os.path.join(self.out, "checkpoint.h5"), st, self._bookkeeping())
+            write_checkpoint(os.path.join(self.out, "checkpoint.h5"), st, self._bookkeeping(),
+                             self.stepper.carried())
 
     def _bookkeeping(self):
         return {"case": self.case_name, "case_params": self.case_params, "frame": self.frame,
@@ -222,7 +223,7 @@ class Simulation:
                 **{key: getattr(self.params, key) for key in RESTART_SCHEMES}}
 
     def _restore(self, directory):
-        arrays, t, step, book, bodies = read_restart(directory)
+        arrays, t, step, book, bodies, carried = read_restart(directory)
         check_restart_case(directory, book, self.case_name)
         for key, (before, what) in RESTART_SCHEMES.items():
             written = book.get(key, before)
@@ -266,6 +267,7 @@ class Simulation:
                      for k, v in arrays.items()}
         st.bodies = {k: np.ascontiguousarray(v.astype(st.bodies[k].dtype)) for k, v in bodies.items()}
         st.time, st.step = t, step
+        self.stepper.restore_carried(carried)
         self.frame = book["frame"]
         self.pvd = {k: [tuple(e) for e in v] for k, v in book["pvd"].items()}
         # a checkpoint older than frames.xdmf: index the frames its folder holds

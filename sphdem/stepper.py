@@ -249,6 +249,20 @@ class Stepper:
             a["mdbc_fit"] = fit
         self._fit_spare = np.empty_like(a["mdbc_fit"])
 
+    def carried(self):
+        """What a checkpoint keeps of the stepper besides the state: the pair pass's chunk
+        weights (each item's work in the last pass). The body forces are summed per chunk,
+        so a resumed run must split the first pass as the uninterrupted one did to add
+        them in the same order (with the same thread count: the chunks are per thread)."""
+        return {"pair_work": self.work}
+
+    def restore_carried(self, carried):
+        """Take back what carried() gave; a checkpoint without it (older) keeps the
+        uniform weights, which differ from the run's only in round-off."""
+        work = carried.get("pair_work")
+        if work is not None and work.shape == self.work.shape:
+            self.work[:] = work
+
     def state_replaced(self):
         """Call after the state's arrays were replaced (restart): re-sort everything."""
         if self.has_mdbc:

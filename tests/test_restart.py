@@ -63,3 +63,44 @@ def test_restart_after_the_case_gained_a_parameter(case, run_case, tmp_path):
     _, resumed = run_case(gained, {"T_end": 0.6, "frames": 2}, out=part_dir, restart=part_dir)
     assert seen == ["former"]
     assert np.array_equal(full.stepper.state.by_pid("pos"), resumed.stepper.state.by_pid("pos"))
+
+
+def test_restart_with_grains_on_two_threads(tmp_path):
+    """Free grains in a stirred fluid on two threads: the pair pass's chunks are weighted
+    by the previous pass's work and the grains' forces are summed per chunk, so the
+    checkpoint carries those weights (`pair_work`): the resumed run's first pass adds the
+    grains' forces in the same order as the uninterrupted run's (bit for bit; with
+    uniform weights they differed by ~1e-15 relative), and the run ends in its state."""
+    from sphdem.bodies import shapes
+    from sphdem.run import Simulation
+    from test_grains import _stirred_box
+
+    def sim(name, t_end):
+        s = _stirred_box()
+        # in the middle of the items, so its pairs fall in both chunks
+        s.add_grain(shapes.Disk(0.03), density=1200.0, position=(0.15, 0, 0.16), name="mid")
+        s.t_end, s.output_interval = t_end, 0.005
+        return Simulation(s, out=str(tmp_path / name), progress=False, write_vtk=False,
+                          threads=2)
+
+    full, half = sim("full", 0.02), sim("half", 0.01)
+    full.run()
+    half.run()
+    # the pass the uninterrupted run makes next, and the resumed run's first
+    resumed = sim("resumed", 0.02)
+    os.makedirs(resumed.out)
+    resumed._restore(str(tmp_path / "half"))
+    resumed.stepper.state_replaced()
+    for s in (half.stepper, resumed.stepper):
+        s.sort()
+        s.rates(s.state.time)
+    for k in ("force", "torque"):
+        assert np.array_equal(half.stepper.state.bodies[k], resumed.stepper.state.bodies[k]), k
+    rest = sim("rest", 0.02)
+    rest.run(restart=str(tmp_path / "half"))
+    a, b = full.stepper.state, rest.stepper.state
+    assert a.step == b.step
+    for name in ("pos", "vel", "rho"):
+        assert np.array_equal(a.by_pid(name), b.by_pid(name)), name
+    for k in ("centre", "vel", "omega", "force", "torque"):
+        assert np.array_equal(a.bodies[k], b.bodies[k]), k

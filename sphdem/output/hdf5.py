@@ -1,6 +1,7 @@
 """HDF5 output (h5py): one file per frame under frames/, and checkpoint.h5, the complete
 state from which `--restart` continues bit for bit (the arrays in their current cell
-order, time, step, the body table, and the run's own bookkeeping as JSON).
+order, time, step, the body table, the stepper's carried arrays (the pair pass's chunk
+weights), and the run's own bookkeeping as JSON).
 
 A frame is for reading: its rows are in particle-id order (row i is the same particle in
 every frame, whatever the cell sort did), each physical dataset carries its SI unit in
@@ -59,7 +60,8 @@ def write_frame(path, time, step, arrays, attrs):
     return layout
 
 
-def write_checkpoint(path, state, bookkeeping):
+def write_checkpoint(path, state, bookkeeping, carried=None):
+    """carried: the stepper's own arrays a bit-for-bit continuation needs (Stepper.carried)."""
     tmp = atomic_path(path)
     with h5py.File(tmp, "w") as f:
         f.attrs["format"] = FORMAT
@@ -73,11 +75,16 @@ def write_checkpoint(path, state, bookkeeping):
             g = f.create_group("bodies")
             for name, a in state.bodies.items():
                 g.create_dataset(name, data=a)
+        if carried:
+            g = f.create_group("stepper")
+            for name, a in carried.items():
+                g.create_dataset(name, data=a)
     os.replace(tmp, path)
 
 
 def read_checkpoint(path):
-    """Returns (arrays dict, time, step, bookkeeping dict, body table dict)."""
+    """Returns (arrays dict, time, step, bookkeeping dict, body table dict, the stepper's
+    carried arrays: empty for a checkpoint written before they were kept)."""
     if not os.path.exists(path):
         raise FileNotFoundError(f"no checkpoint at {path}: restart needs the DIR of an earlier "
                                 f"run that wrote at least one frame")
@@ -87,8 +94,9 @@ def read_checkpoint(path):
         arrays = {k: np.array(v) for k, v in f["arrays"].items()}
         bodies = {k: np.array(v) for k, v in f["bodies"].items()} if "bodies" in f else {}
         _widen_contact_history(bodies)
+        carried = {k: np.array(v) for k, v in f["stepper"].items()} if "stepper" in f else {}
         return (arrays, float(f.attrs["time"]), int(f.attrs["step"]),
-                json.loads(f.attrs["bookkeeping"]), bodies)
+                json.loads(f.attrs["bookkeeping"]), bodies, carried)
 
 
 def _widen_contact_history(bodies):
