@@ -39,7 +39,9 @@ SENSITIVITY_DIR = os.path.join(ROOT, "validation", "runs", "debris_sensitivity")
 SENSITIVITY_PHI = 0.2
 SENSITIVITY = {"friction_0.1": ("friction=0.1",), "friction_0": ("friction=0",),
                "neutral": ("boulder_density=2000",),
-               "solid_pairs": ("grain_pressure=solid_pairs",)}
+               "solid_pairs": ("grain_pressure=solid_pairs",),
+               # is solid_pairs' sub-dp cushion numerical? the same run with a finer dp
+               "solid_pairs_n30": ("grain_pressure=solid_pairs", "n_depth=30")}
 
 
 def load():
@@ -391,16 +393,23 @@ def grain_pressure(p):
 
 
 def _sensitivity_label(s):
-    if grain_pressure(s["params"]) != "fluid_pairs":
-        return f"grain_pressure = {grain_pressure(s['params'])}"
-    rho_b, mu = boulder_properties(s["params"])
-    base_rho, base_mu = boulder_properties({**s["params"], "friction": -1.0,
-                                            "boulder_density": -1.0})
+    """What the sensitivity run changed against the baseline (the case's defaults), each
+    change named."""
+    from common import case
+    p = s["params"]
+    base_n_depth = case("debris_surge_2d").PARAMS["n_depth"][0]
+    changes = []
+    if grain_pressure(p) != "fluid_pairs":
+        changes.append(f"grain_pressure = {grain_pressure(p)}")
+    rho_b, mu = boulder_properties(p)
+    base_rho, base_mu = boulder_properties({**p, "friction": -1.0, "boulder_density": -1.0})
     if mu != base_mu:
-        return f"friction {mu:g}"
+        changes.append(f"friction {mu:g}")
     if rho_b != base_rho:
-        return f"boulders of {rho_b:g} kg/m^3"
-    return "the baseline"
+        changes.append(f"boulders of {rho_b:g} kg/m^3")
+    if p["n_depth"] != base_n_depth:
+        changes.append(f"h0/dp = {p['n_depth']:g}")
+    return " and ".join(changes) or "the baseline"
 
 
 def sensitivity(runs):
@@ -415,7 +424,7 @@ def sensitivity(runs):
         rho_b, mu = boulder_properties(s["params"])
         mat = s["params"]["material"]
         on, v = boulders_on_bed(s)
-        rows.append([grain_pressure(s["params"]),
+        rows.append([grain_pressure(s["params"]), f"{s['params']['n_depth']:g}",
                      f"{mu:.2f}" + ("" if s["params"].get("friction", -1.0) >= 0 else f" ({mat})"),
                      f"{rho_b:.0f}" + ("" if s["params"].get("boulder_density", -1.0) >= 0
                                        else f" ({mat})"),
@@ -439,7 +448,7 @@ def sensitivity(runs):
             + " (friction: Coulomb, bed and boulder-boulder; tan(theta) = "
             f"{math.tan(math.radians(base[0]['params']['slope_deg'])):.2f}; the matrix: "
             f"{base[0]['params']['rho']:.0f} kg/m^3).\n\n"
-            + table(["grain pressure", "friction", "boulder density", "U_f (m/s)",
+            + table(["grain pressure", "h0/dp", "friction", "boulder density", "U_f (m/s)",
                      "h_max (m)", "Fr", "mean velocity (m/s)",
                      "boulder samples on the bed", "mean boulder speed (m/s)"], rows) + "\n"
             + ("".join(f"\nNot completed: {f}\n" for f in failed) if failed else ""))
