@@ -67,6 +67,9 @@ PARAMS = {
     "grain_pressure": ("fluid_pairs", "how the fluid's pressure reaches the disks: "
                                       "'fluid_pairs' or 'solid_pairs' (gaps under 2h keep "
                                       "their pressure; sphdem models)"),
+    "grain_lubrication": ("none", "the squeeze film the unresolved gaps miss: 'none' or "
+                                  "'squeeze' (the leading lubrication term under the cutoff; "
+                                  "sphdem models)"),
     "frames": (10, "number of output frames"),
 }
 CASE_NAME = "suspension_poiseuille_2d"
@@ -116,6 +119,7 @@ def build(p):
         if p["contact_softening"] < 1:
             s.soften_contacts(p["contact_softening"])
     s.grain_pressure = p["grain_pressure"]
+    s.grain_lubrication = p["grain_lubrication"]
     s.velocity_scale = umax0(p)
     s.length_scale = W
     s.t_end = p["t_visc"] * W * W / nu

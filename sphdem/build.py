@@ -33,6 +33,9 @@ VERLET_VISCOUS_MARGIN = 10.0
 NODES_ACROSS = {2: 40, 3: 16}
 LOCKED_INERTIA = 1e30
 # with contacts, grains may start overlapping walls and each other by this many dp
+# the gap below which the SPH squeeze force between disks stops growing (it saturates at
+# lubrication's value at ~0.8 dp for a = 4 and 8 dp: validation/lubrication.py)
+LUBRICATION_CUTOFF_DP = 0.8
 OVERLAP_TOLERANCE = 0.1   # the rotational inertia factor of a grain with rotation='locked'
 
 
@@ -248,11 +251,17 @@ def build(scene):
         wall_surface_velocity=wall_surface,
         body_names=tuple(w.name for w in scene.walls) + tuple(g.name for g in scene.grains),
         body_external=body_external, body_prescribed=prescribed,
-        grain_pressure=scene.grain_pressure)
+        grain_pressure=scene.grain_pressure, grain_lubrication=scene.grain_lubrication)
     info["warnings"] = []
     if grains is not None and scene.contacts != "none":
         params.contact_setup = _contact_setup(scene, grains, n_walls, dlo, dhi, gravity,
                                               info, state.bodies)
+    elif scene.grain_lubrication != "none":
+        raise SceneError(f"grain_lubrication={scene.grain_lubrication!r} acts through the "
+                         f"contacts' sub-steps: set scene.contacts = 'hertz_mindlin' (or "
+                         f"grain_lubrication = 'none')" if grains is not None else
+                         f"grain_lubrication={scene.grain_lubrication!r}: the scene has no "
+                         f"grains; set grain_lubrication = 'none'")
     n_g = 0 if grains is None else len(grains["pos"])
     info.update(n_fluid=n_f, n_wall=n_w - n_g, n_grain_particles=n_g,
                 n_grains=len(scene.grains), n_particles=n_f + n_w, h=h, dp=dp, dim=dim,
@@ -568,16 +577,52 @@ def _contact_setup(scene, grains, n_walls, dlo, dhi, gravity, info, table):
     radii = np.array([it["bound"] for it in touching])
     setup = contact_setup(items, walls, dim, n_walls, scene.rolling_resistance,
                           scene.contact_steps, impact, scene.contact_stiffness_scale,
-                          bound_min=float(radii.min()), meshes=meshes)
+                          bound_min=float(radii.min()), meshes=meshes,
+                          lubrication=_lubrication(scene, items))
     info["contact"] = {"model": scene.contacts, "rolling_resistance": scene.rolling_resistance,
                        "contact_time": float(setup["contact_time"]),
                        "dt_contact": float(setup["dt_contact"]),
                        "limited_by": setup["contact_time_pair"], "impact_speed": float(impact),
                        "materials": setup["materials"], "walls": len(walls),
                        "stiffness_scale": scene.contact_stiffness_scale}
+    if scene.grain_lubrication != "none":
+        mu, cutoff, min_gap = setup["lubrication"]
+        info["contact"]["lubrication"] = {
+            "model": scene.grain_lubrication, "mu": float(mu), "cutoff": float(cutoff),
+            "min_gap_over_rstar": float(min_gap),
+            "dt_lubrication": float(setup["dt_lubrication"]),
+            "limited_by": setup["lubrication_pair"]}
     if scene.contact_stiffness_scale != 1.0:
         info["warnings"].append(setup["softening_warning"])
     return setup
+
+
+def _lubrication(scene, items):
+    """(mu, cutoff, min_gap / a*) of grain_lubrication = 'squeeze', None for 'none'; the
+    correction's geometry is the disks' and spheres' (a level-set grain has no a*)."""
+    if scene.grain_lubrication == "none":
+        return None
+    cutoff = (LUBRICATION_CUTOFF_DP * scene.dp if scene.lubrication_cutoff is None
+              else scene.lubrication_cutoff)
+    if not (isinstance(cutoff, (int, float)) and cutoff > 0):
+        raise SceneError(f"lubrication_cutoff={scene.lubrication_cutoff!r}: the gap (m) "
+                         f"below which the squeeze correction acts must be > 0 (None: "
+                         f"{LUBRICATION_CUTOFF_DP:g} dp)")
+    if not (isinstance(scene.lubrication_min_gap, (int, float))
+            and 0 < scene.lubrication_min_gap < 1):
+        raise SceneError(f"lubrication_min_gap={scene.lubrication_min_gap!r}: the smallest "
+                         f"gap the squeeze force sees, as a fraction of the pair's reduced "
+                         f"radius, must be in (0, 1) (a roughness; 0.01 by default)")
+    mu = scene.fluid.rho0 * scene.fluid.nu
+    if not mu > 0:
+        raise SceneError(f"grain_lubrication={scene.grain_lubrication!r} with fluid nu = "
+                         f"{scene.fluid.nu}: the squeeze force needs a viscous fluid")
+    shaped = [it["name"] for it in items if it["kind"] != "sphere" and it["radius"] > 0]
+    if shaped:
+        raise SceneError(f"grain_lubrication={scene.grain_lubrication!r} is the squeeze "
+                         f"film of disks and spheres; grains {shaped[:5]} have other shapes "
+                         f"(set grain_lubrication = 'none', or use disks or spheres)")
+    return (mu, float(cutoff), float(scene.lubrication_min_gap))
 
 
 def _vector_fn(declared, dim):

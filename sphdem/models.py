@@ -123,6 +123,20 @@ REGISTRY = {
                              "and reaction stay exact",
                              "Monaghan 1992; English et al. 2022 CPM 9:1; sphdem"),
     },
+    "grain_lubrication": {
+        "none": Model("none", "no correction: the squeeze force between grains (and with "
+                      "walls) is what the SPH fluid resolves, which saturates below ~0.8 dp "
+                      "(validation/lubrication.py)", "-"),
+        "squeeze": Model("squeeze", "the leading lubrication term the unresolved gap "
+                         "misses, added along the normal of disks and spheres within "
+                         "scene.lubrication_cutoff (default 0.8 dp) of each other or of a "
+                         "wall: 2D 3 sqrt(2) pi mu a*^1.5 (g^-1.5 - g_c^-1.5) v_n, 3D "
+                         "6 pi mu a*^2 (1/g - 1/g_c) v_n, g clipped at "
+                         "scene.lubrication_min_gap a* (0.01)",
+                         "Reynolds lubrication (2D: sphdem contact.py); Brenner 1961; "
+                         "Ball & Melrose 1995 Adv. Colloid Interface Sci. 59:19 (the "
+                         "cut-off correction)"),
+    },
     "motion": {
         "free": Model("free", "rigid grain moved by the fluid's force and torque and gravity "
                       "(Newton-Euler with quaternions)", "METHOD.md section 8"),
@@ -171,7 +185,7 @@ DEFAULTS = {"viscosity": "laminar", "diffusion": "fourtakas", "shifting": "none"
             "integrator": "symplectic", "mdbc_refit": "step",
             "wall": "mdbc", "slip": "noslip", "motion": "free", "contacts": "hertz_mindlin",
             "rolling_resistance": "none", "grain_layout": "layered",
-            "grain_pressure": "fluid_pairs"}
+            "grain_pressure": "fluid_pairs", "grain_lubrication": "none"}
 
 
 def check(category, name, where=None):

@@ -43,6 +43,8 @@ RESTART_SCHEMES = {
     "mdbc_refit": ("stage", "the two agree to ~1e-5, tests/test_mdbc_refit.py"),
     "grain_pressure": ("fluid_pairs", "the pressure across gaps under 2h between solids "
                                       "changes, tests/test_grain_gaps.py"),
+    "grain_lubrication": ("none", "the squeeze force across gaps under the cutoff changes, "
+                                  "tests/test_lubrication.py"),
 }
 
 

@@ -185,6 +185,12 @@ class Scene:
         # how the fluid's pressure reaches a grain across gaps under 2h: 'fluid_pairs' or
         # 'solid_pairs' (models.REGISTRY)
         self.grain_pressure = models.DEFAULTS["grain_pressure"]
+        # the squeeze film an unresolved gap misses: 'none' or 'squeeze' (models.REGISTRY),
+        # within lubrication_cutoff (m; None: LUBRICATION_CUTOFF_DP dp) of a grain or wall,
+        # the gap clipped at lubrication_min_gap times the pair's reduced radius
+        self.grain_lubrication = models.DEFAULTS["grain_lubrication"]
+        self.lubrication_cutoff = None
+        self.lubrication_min_gap = 0.01
         self.default_material = "limestone"   # of grains and walls that name none
         self.contact_steps = 20         # contact time steps per Hertz contact time
         self.contact_impact_speed = None   # m/s the contact step is set for; None: estimated
@@ -489,6 +495,7 @@ class Scene:
         models.check("rolling_resistance", self.rolling_resistance, "rolling_resistance")
         models.check("grain_layout", self.grain_layout, "grain_layout")
         models.check("grain_pressure", self.grain_pressure, "grain_pressure")
+        models.check("grain_lubrication", self.grain_lubrication, "grain_lubrication")
         from .bodies.materials import material
         material(self.default_material)
         for w in self.walls:

@@ -120,6 +120,7 @@ class StepParams:
     # contacts between grains and with walls (bodies/contact.py contact_setup), or None
     contact_setup: dict = None
     grain_pressure: str = "fluid_pairs"   # models.REGISTRY["grain_pressure"]
+    grain_lubrication: str = "none"       # models.REGISTRY["grain_lubrication"] (contacts)
 
     def __post_init__(self):
         if self.shift_surface_div is None:
@@ -274,6 +275,9 @@ class Stepper:
             # a checkpoint written before contacts existed: start their state afresh
             contacts.reset_state()
             contacts.evaluate(0.0, self.bodies._wall_contact_velocity(self.state.time))
+        if contacts is not None and "lubrication_force" not in self.state.bodies:
+            # a checkpoint from before the lubrication model: none was acting
+            self.state.bodies["lubrication_force"] = np.zeros((self.n_bodies, 3))
         if self.has_grains:
             self.bodies.place()
 

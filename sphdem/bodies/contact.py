@@ -31,6 +31,20 @@ the relative velocity of i's surface to j's at the contact point, v = v_n n + v_
 The force -F_n n + F_t acts on i at the middle of the overlap, its opposite on j; torques
 about each centre of mass with minimum-image offsets across periodic axes.
 
+Lubrication (grain_lubrication = 'squeeze'): the fluid a gap under ~dp cannot hold also
+cannot drain: the SPH squeeze force between two disks saturates below ~0.8 dp (at the value
+lubrication gives there; validation/lubrication.py) while the film's grows without bound.
+For disks and spheres within `cutoff` of each other or of a wall (a plane, a* = R) the
+missing part of the leading squeeze term is added along the normal,
+  2D  F = -3 sqrt(2) pi mu a*^(3/2) (g^(-3/2) - cutoff^(-3/2)) v_n n   per unit length
+  3D  F = -6 pi mu a*^2 (1/g - 1/cutoff) v_n n
+(the Reynolds equation for the gap g + x^2 / 2a*: 2D integrated here, 3D Brenner 1961 /
+Cox 1974), g clipped at min_gap a* (roughness; it also holds the force finite through a
+contact), a* = R_i R_j / (R_i + R_j). It is integrated in the contact sub-steps, whose
+step it may shorten (`dt_lubrication`), and is kept apart in `lubrication_force` so the
+SPH predictor's half-step kick leaves it out (an explicit stiff damper there would send the
+half-step velocities the fluid pass sees the wrong way; the corrector restarts from n).
+
 Geometry: disks and spheres analytically, with each other and with walls. Other grains
 (polygons, ellipses, ellipsoids, meshes) by level sets (levelset.py; Kawamoto et al.
 2016): the surface nodes of each level-set grain against the partner's signed distance
@@ -82,6 +96,21 @@ ROLLING = ("none", "constant_torque", "elastic_plastic")
 ROLLING_DAMPING = 0.3   # eta_r of the elastic-plastic model: the value Ai et al. (2011) use
 HISTORY = 6             # per-contact history: tangential spring xi (0:3), rolling spring (3:6)
 BIG = 1e30
+LUB_STEP = 0.25         # contact sub-step over the stiffest lubrication pair's m* / c
+
+
+@njit(cache=True, inline="always")
+def lubrication_coefficient(gap, rstar, lub, law3d):
+    """c in F = -c v_n n of the squeeze correction (module docstring) at surface gap `gap`
+    for the reduced radius rstar; lub = (mu, cutoff, min_gap as a fraction of rstar)."""
+    mu, cut = lub[0], lub[1]
+    g = max(gap, lub[2] * rstar)
+    if g >= cut:
+        return 0.0
+    if law3d:
+        return 6.0 * math.pi * mu * rstar * rstar * (1.0 / g - 1.0 / cut)
+    return 3.0 * math.sqrt(2.0) * math.pi * mu * rstar * math.sqrt(rstar) * (
+        g ** -1.5 - cut ** -1.5)
 
 
 # -- small vector helpers -------------------------------------------------------------
@@ -547,10 +576,12 @@ def levelset_wall(g, b, centre, wall_kind, wall_par, wall_shift, w, bound, radiu
 @njit(cache=True, parallel=True)
 def wall_contacts(first_row, centre, vel, omega, vel_d, omega_d, radius, bound, inv_mass,
                   inv_inertia_s, mat, wall_kind, wall_par, wall_mat, wall_shift, wall_vel,
-                  wall_xi, wall_on, table, nmat, law3d, rolling, h, mask3, geo, force,
-                  torque, count, normal_force, nthreads):
+                  wall_xi, wall_on, table, nmat, law3d, rolling, h, mask3, geo, lub, force,
+                  torque, count, normal_force, lub_force, nthreads):
     """Every grain against every wall: force and torque into rows first_row + g of
-    `force`, `torque` (overwritten), touching walls into count, |F_n| into normal_force."""
+    `force`, `torque` (overwritten), touching walls into count, |F_n| into normal_force;
+    with lub[0] > 0 the squeeze correction of disks and spheres within lub[1] of a wall
+    (in force, and apart in lub_force, overwritten)."""
     ng = radius.size
     nw = wall_kind.size
     kind = geo[0]
@@ -575,14 +606,20 @@ def wall_contacts(first_row, centre, vel, omega, vel_d, omega_d, radius, bound, 
                 torque[b, d] = 0.0
             count[b] = 0
             normal_force[b] = 0.0
+            for d in range(3):
+                lub_force[b, d] = 0.0
             for w in range(nw):
+                lubricated = False
                 if kind[g] == SPHERE_GRAIN:
                     for d in range(3):
                         p[d] = (centre[b, d] - wall_shift[w, d]) * mask3[d]
-                    dist = wall_distance(wall_kind[w], wall_par[w], p, radius[g], grad, geo)
+                    dist = wall_distance(wall_kind[w], wall_par[w], p, radius[g] + lub[1],
+                                         grad, geo)
                     delta = radius[g] - dist
                     if dist >= BIG or dist < -radius[g]:
                         delta = 0.0
+                    else:
+                        lubricated = lub[0] > 0.0 and -delta < lub[1]
                     for d in range(3):
                         n[d] = -grad[d] * mask3[d]
                         arm[d] = n[d] * (radius[g] - 0.5 * delta)
@@ -595,6 +632,17 @@ def wall_contacts(first_row, centre, vel, omega, vel_d, omega_d, radius, bound, 
                     wall_on[g, w] = 0
                     for d in range(HISTORY):
                         wall_xi[g, w, d] = 0.0
+                if lubricated:
+                    # the wall is a plane to the film: a* = R
+                    c = lubrication_coefficient(-delta, radius[g], lub, law3d)
+                    vn = 0.0
+                    for d in range(3):
+                        vn += (vel[b, d] - wall_vel[w, d]) * mask3[d] * n[d]
+                    for d in range(3):
+                        fl = -c * vn * n[d]
+                        force[b, d] += fl
+                        lub_force[b, d] += fl
+                if delta <= 0.0:
                     continue
                 _cross(omega[b], arm, wxr)
                 for d in range(3):
@@ -809,10 +857,12 @@ def levelset_pair(i, j, bi, bj, dvec, centre, radius, geo, mask3, n, ai, work):
 @njit(cache=True, parallel=True)
 def pair_contacts(first_row, start, partner, xi, on, centre, vel, omega, vel_d, omega_d,
                   radius, inv_mass, inv_inertia_s, mat, table, nmat, law3d, rolling, h,
-                  periodic, plo, phi, mask3, geo, pair_force, pair_ti, pair_tj, pair_fn,
-                  nthreads):
+                  periodic, plo, phi, mask3, geo, lub, pair_force, pair_ti, pair_tj, pair_fn,
+                  pair_lub, nthreads):
     """Candidate pairs: force on i, torques on i and j, |F_n| per pair. Disks and spheres
-    analytically, level-set grains by their nodes."""
+    analytically, level-set grains by their nodes; with lub[0] > 0 the squeeze correction
+    of disks and spheres within lub[1] of each other (in the pair force, and apart in
+    pair_lub)."""
     ng = start.size - 1
     kind = geo[0]
     # one scratch set per thread, not per grain (no allocation per item)
@@ -841,18 +891,21 @@ def pair_contacts(first_row, start, partner, xi, on, centre, vel, omega, vel_d, 
                     dvec[d] = _min_image(centre[bj, d] - centre[bi, d], d, periodic, plo, phi) * mask3[d]
                     r2 += dvec[d] * dvec[d]
                 dist = math.sqrt(r2)
+                lubricated = False
                 if kind[i] < 0 or kind[j] < 0:
                     delta = 0.0
                 elif kind[i] == SPHERE_GRAIN and kind[j] == SPHERE_GRAIN:
                     delta = radius[i] + radius[j] - dist
                     if dist > 0.0:
+                        lubricated = lub[0] > 0.0 and -delta < lub[1]
                         for d in range(3):
                             n[d] = dvec[d] / dist
                             ai[d] = n[d] * (radius[i] - 0.5 * delta)
                 else:
                     delta = levelset_pair(i, j, bi, bj, dvec, centre, radius, geo, mask3, n, ai,
                                           work)
-                if delta <= 0.0 or dist == 0.0:
+                touching = delta > 0.0 and dist > 0.0
+                if not touching:
                     on[k] = 0
                     pair_fn[k] = 0.0
                     for d in range(HISTORY):
@@ -861,7 +914,9 @@ def pair_contacts(first_row, start, partner, xi, on, centre, vel, omega, vel_d, 
                         pair_force[k, d] = 0.0
                         pair_ti[k, d] = 0.0
                         pair_tj[k, d] = 0.0
-                    continue
+                        pair_lub[k, d] = 0.0
+                    if not lubricated:
+                        continue
                 for d in range(3):
                     aj[d] = ai[d] - dvec[d]
                 _cross(omega[bi], ai, vi)
@@ -874,16 +929,31 @@ def pair_contacts(first_row, start, partner, xi, on, centre, vel, omega, vel_d, 
                 _cross(omega_d[bj], aj, vj)
                 for d in range(3):
                     vdr[d] = (vel_d[bi, d] + vi[d] - vel_d[bj, d] - vj[d]) * mask3[d]
-                # fixed and prescribed grains have zero inverse mass and inertia
-                mstar = 1.0 / (inv_mass[i] + inv_mass[j])
                 rstar = radius[i] * radius[j] / (radius[i] + radius[j])
-                istar = 1.0 / (inv_inertia_s[i] + inv_inertia_s[j])
-                iroll = _inverse(_rolling_compliance(inv_mass[i], inv_inertia_s[i], radius[i])
-                                 + _rolling_compliance(inv_mass[j], inv_inertia_s[j], radius[j]))
-                prop = table[mat[i] * nmat + mat[j]]
-                pair_fn[k] = contact_law(delta, n, vrel, vdr, wrel, wdr, xi[k], mstar, rstar, istar,
-                                         iroll, prop, law3d, rolling, h, f, m)
-                on[k] = 1
+                if touching:
+                    # fixed and prescribed grains have zero inverse mass and inertia
+                    mstar = 1.0 / (inv_mass[i] + inv_mass[j])
+                    istar = 1.0 / (inv_inertia_s[i] + inv_inertia_s[j])
+                    iroll = _inverse(_rolling_compliance(inv_mass[i], inv_inertia_s[i], radius[i])
+                                     + _rolling_compliance(inv_mass[j], inv_inertia_s[j],
+                                                           radius[j]))
+                    prop = table[mat[i] * nmat + mat[j]]
+                    pair_fn[k] = contact_law(delta, n, vrel, vdr, wrel, wdr, xi[k], mstar, rstar,
+                                             istar, iroll, prop, law3d, rolling, h, f, m)
+                    on[k] = 1
+                else:
+                    for d in range(3):
+                        f[d] = 0.0
+                        m[d] = 0.0
+                if lubricated:
+                    c = lubrication_coefficient(-delta, rstar, lub, law3d)
+                    vn = _dot(vrel, n)
+                    for d in range(3):
+                        pair_lub[k, d] = -c * vn * n[d]
+                        f[d] += pair_lub[k, d]
+                else:
+                    for d in range(3):
+                        pair_lub[k, d] = 0.0
                 _cross(ai, f, vi)
                 _cross(aj, f, vj)
                 for d in range(3):
@@ -893,21 +963,24 @@ def pair_contacts(first_row, start, partner, xi, on, centre, vel, omega, vel_d, 
 
 
 @njit(cache=True)
-def add_pairs(first_row, start, partner, on, pair_force, pair_ti, pair_tj, pair_fn, force,
-              torque, count, normal_force):
-    """Pair forces and torques into the grains' rows (serial: no write conflicts)."""
+def add_pairs(first_row, start, partner, on, pair_force, pair_ti, pair_tj, pair_fn, pair_lub,
+              force, torque, count, normal_force, lub_force):
+    """Pair forces and torques into the grains' rows (serial: no write conflicts); a pair
+    out of reach has them zero, a lubricated one not touching is not counted."""
     ng = start.size - 1
     for i in range(ng):
         bi = first_row + i
         for k in range(start[i], start[i + 1]):
-            if not on[k]:
-                continue
             bj = first_row + partner[k]
             for d in range(3):
                 force[bi, d] += pair_force[k, d]
                 force[bj, d] -= pair_force[k, d]
                 torque[bi, d] += pair_ti[k, d]
                 torque[bj, d] += pair_tj[k, d]
+                lub_force[bi, d] += pair_lub[k, d]
+                lub_force[bj, d] -= pair_lub[k, d]
+            if not on[k]:
+                continue
             count[bi] += 1
             count[bj] += 1
             normal_force[bi] += pair_fn[k]
@@ -1044,7 +1117,8 @@ def subcycle(nsub, h, first, free, moving, centre, quat, vel, angmom, omega, inv
              omega_p, wall_shift, wall_motion, wall_vel, radius, bound, inv_mass,
              inv_inertia_s, mat, wall_kind, wall_par, wall_mat, wall_xi, wall_on, table, nmat,
              law3d, rolling, start, partner, xi, on, pair_force, pair_ti, pair_tj, pair_fn,
-             ref, half_skin2, periodic, lo, hi, mask3, geo, has_levelset, nthreads):
+             ref, half_skin2, periodic, lo, hi, mask3, geo, has_levelset, lub, pair_lub,
+             lub_force, nthreads):
     """Up to nsub velocity-Verlet sub-steps of h with the contacts recomputed in each
     (module docstring); stops early, returning the sub-steps done, when a grain has moved
     half the skin since the candidate list was built (the caller rebuilds it)."""
@@ -1062,15 +1136,15 @@ def subcycle(nsub, h, first, free, moving, centre, quat, vel, angmom, omega, inv
             rigid.rotations(quat, geo[9])
         wall_contacts(first, centre, vel_p, omega_p, vel, omega, radius, bound, inv_mass,
                       inv_inertia_s, mat, wall_kind, wall_par, wall_mat, wall_shift, wall_vel,
-                      wall_xi, wall_on, table, nmat, law3d, rolling, h, mask3, geo, cforce,
-                      ctorque, count, normal_force, nthreads)
+                      wall_xi, wall_on, table, nmat, law3d, rolling, h, mask3, geo, lub,
+                      cforce, ctorque, count, normal_force, lub_force, nthreads)
         if partner.size:
             pair_contacts(first, start, partner, xi, on, centre, vel_p, omega_p, vel, omega,
                           radius, inv_mass, inv_inertia_s, mat, table, nmat, law3d, rolling,
-                          h, periodic, lo, hi, mask3, geo, pair_force, pair_ti, pair_tj,
-                          pair_fn, nthreads)
+                          h, periodic, lo, hi, mask3, geo, lub, pair_force, pair_ti, pair_tj,
+                          pair_fn, pair_lub, nthreads)
             add_pairs(first, start, partner, on, pair_force, pair_ti, pair_tj, pair_fn,
-                      cforce, ctorque, count, normal_force)
+                      pair_lub, cforce, ctorque, count, normal_force, lub_force)
         # the closing half kick of this sub-step and the opening one of the next, fused
         last = k == nsub - 1 or moved2 > half_skin2
         kick(first, ng, free, 0.5 * h if last else h, vel, angmom, omega, quat, inv_inertia,
@@ -1112,7 +1186,13 @@ class Contacts:
         self.wall_kind, self.wall_par = s["wall_kind"], s["wall_par"]
         self.wall_mat, self.wall_body = s["wall_material"], s["wall_body"]
         self.skin = 0.2 * s["bound_min"]
-        diameter = 2.0 * float(self.bound[s["kind"] >= 0].max()) + self.skin
+        # (mu, cutoff, min_gap / a*) of the squeeze correction; mu = 0: none
+        self.lub = s.get("lubrication", np.zeros(3))
+        self.lub_reach = float(self.lub[1]) if self.lub[0] > 0 else 0.0
+        # pairs within the cutoff of each other stay listed until one moved skin / 2
+        self.list_reach = self.skin + self.lub_reach
+        self.dt_lubrication = s.get("dt_lubrication", math.inf)
+        diameter = 2.0 * float(self.bound[s["kind"] >= 0].max()) + self.list_reach
         extent = self.hi3 - self.lo3
         self.ncell = np.maximum(np.floor(extent / diameter), 1).astype(np.int64)
         if dim == 2:
@@ -1128,6 +1208,8 @@ class Contacts:
         b = state.bodies
         if "pair_start" not in b:
             self.reset_state()
+        if "lubrication_force" not in b:     # a checkpoint from before the model
+            b["lubrication_force"] = np.zeros((nb, 3))
 
     # -- persistent state ---------------------------------------------------------
     def reset_state(self):
@@ -1145,6 +1227,7 @@ class Contacts:
         b["wall_xi"] = np.zeros((ng, max(nw, 1), HISTORY))
         b["wall_on"] = np.zeros((ng, max(nw, 1)), np.uint8)
         b["wall_shift"] = np.zeros((max(nw, 1), 3))
+        b["lubrication_force"] = np.zeros((nb, 3))
         self._pair_work(0)
 
     def _pair_work(self, n):
@@ -1152,6 +1235,7 @@ class Contacts:
         self.pair_ti = np.zeros((n, 3))
         self.pair_tj = np.zeros((n, 3))
         self.pair_fn = np.zeros(n)
+        self.pair_lub = np.zeros((n, 3))
 
     def _rebuild_if_needed(self):
         b = self.state.bodies
@@ -1164,7 +1248,7 @@ class Contacts:
         bin_grains(b["centre"], self.first, self.lo3, self.cell, self.ncell, self.cell_of,
                    self.order, self.cell_start)
         start = np.zeros(self.ng + 1, np.int64)
-        args = (b["centre"], self.first, self.bound, self.skin, self.lo3, self.cell,
+        args = (b["centre"], self.first, self.bound, self.list_reach, self.lo3, self.cell,
                 self.ncell, self.periodic3, self.lo3, self.hi3, self.cell_of, self.order,
                 self.cell_start, self.counts, start)
         candidate_pairs(*args, np.zeros(0, np.int64), False)
@@ -1194,20 +1278,21 @@ class Contacts:
                       self.bound, self.inv_mass, self.inv_inertia_s, self.mat, self.wall_kind,
                       self.wall_par, self.wall_mat, b["wall_shift"], wall_vel, b["wall_xi"],
                       b["wall_on"], self.table, self.nmat, self.law3d, self.rolling, h,
-                      self.mask3, self.geo, b["contact_force"], b["contact_torque"],
-                      b["contact_count"], b["contact_normal_force"], numba.get_num_threads())
+                      self.mask3, self.geo, self.lub, b["contact_force"], b["contact_torque"],
+                      b["contact_count"], b["contact_normal_force"], b["lubrication_force"],
+                      numba.get_num_threads())
         if b["pair_partner"].size:
             pair_contacts(self.first, b["pair_start"], b["pair_partner"], b["pair_xi"],
                           b["pair_on"], b["centre"], vel, omega, b["vel"], b["omega"],
                           self.radius,
                           self.inv_mass, self.inv_inertia_s, self.mat, self.table, self.nmat,
                           self.law3d, self.rolling, h, self.periodic3, self.lo3, self.hi3,
-                          self.mask3, self.geo, self.pair_force, self.pair_ti, self.pair_tj,
-                          self.pair_fn, numba.get_num_threads())
+                          self.mask3, self.geo, self.lub, self.pair_force, self.pair_ti,
+                          self.pair_tj, self.pair_fn, self.pair_lub, numba.get_num_threads())
             add_pairs(self.first, b["pair_start"], b["pair_partner"], b["pair_on"],
-                      self.pair_force, self.pair_ti, self.pair_tj, self.pair_fn,
+                      self.pair_force, self.pair_ti, self.pair_tj, self.pair_fn, self.pair_lub,
                       b["contact_force"], b["contact_torque"], b["contact_count"],
-                      b["contact_normal_force"])
+                      b["contact_normal_force"], b["lubrication_force"])
 
     def advance(self, nsub, h, free, moving, inv_inertia, mass, held_force, held_torque,
                 wall_motion, wall_vel):
@@ -1229,7 +1314,7 @@ class Contacts:
                 b["pair_partner"], b["pair_xi"], b["pair_on"], self.pair_force, self.pair_ti,
                 self.pair_tj, self.pair_fn, b["pair_ref"], (0.5 * self.skin) ** 2,
                 self.periodic3, self.lo3, self.hi3, self.mask3, self.geo, self.has_levelset,
-                numba.get_num_threads())
+                self.lub, self.pair_lub, b["lubrication_force"], numba.get_num_threads())
         self.substeps += nsub
 
     def gap(self, reach=0.0):
@@ -1246,9 +1331,10 @@ class Contacts:
         than the impact speed it was set for (two of them head on) shorten it."""
         v = 2.0 * grain_speed
         v0 = self.s["impact_speed"]
+        dt = self.dt_contact
         if self.law3d and v > v0:
-            return self.dt_contact * (v0 / v) ** 0.2
-        return self.dt_contact
+            dt = self.dt_contact * (v0 / v) ** 0.2
+        return min(dt, self.dt_lubrication)
 
     def n_substeps(self, dt, grain_speed=0.0):
         return max(1, int(math.ceil(dt / self.time_step(grain_speed) * (1.0 - 1e-12))))
@@ -1299,11 +1385,14 @@ def _peak_overlap(pair, mstar, rstar, speed, dim):
 
 
 def contact_setup(grains, walls, dim, first_row, rolling, steps_per_contact, impact_speed,
-                  stiffness_scale=1.0, bound_min=None, meshes=()):
+                  stiffness_scale=1.0, bound_min=None, meshes=(), lubrication=None):
     """The constant part of a scene's contacts. `grains`: dicts with radius, mass,
     inertia_scalar, material (Material); `walls`: dicts with kind, par (12), material,
-    body (row); a 'mesh' wall's par[0] indexes `meshes` (closed trimesh meshes). Returns the arrays `Contacts` uses, the contact time step and what it
-    is limited by."""
+    body (row); a 'mesh' wall's par[0] indexes `meshes` (closed trimesh meshes);
+    `lubrication`: None or (mu, cutoff, min_gap as a fraction of a*) of the squeeze
+    correction. Returns the arrays `Contacts` uses, the contact time step and what it
+    is limited by, and the lubrication's sub-step (LUB_STEP m* / c of its stiffest pair)."""
+    lub = np.zeros(3) if lubrication is None else np.array(lubrication, float)
     mats = []
     for item in list(grains) + list(walls):
         if item["material"] not in mats:
@@ -1330,6 +1419,7 @@ def contact_setup(grains, walls, dim, first_row, rolling, steps_per_contact, imp
     mass = np.where(free, 1.0 / np.maximum(inv_mass, 1e-300), np.inf)
     # the stiffest (shortest) collision: each grain against its own kind and every wall
     worst, why, peak = math.inf, "", (0.0, 1.0)
+    dt_lub, lub_why = math.inf, ""
     touching = np.flatnonzero(radius > 0)
     # per material, the free grain of smallest m^2 / R (3D Hertz: t_c ~ (m^2/R)^(1/5)) or
     # mass (2D: t_c ~ sqrt(m)) has the shortest contacts
@@ -1348,6 +1438,9 @@ def contact_setup(grains, walls, dim, first_row, rolling, steps_per_contact, imp
         for pair, mstar, rstar, other in cases:
             if not np.isfinite(mass[g]):
                 continue        # a fixed grain does not move: its partner's case counts
+            c = lubrication_coefficient(0.0, rstar, lub, dim == 3) if lub[0] > 0 else 0.0
+            if c > 0 and LUB_STEP * mstar / c < dt_lub:
+                dt_lub, lub_why = LUB_STEP * mstar / c, f"grain '{grains[g]['name']}' against {other}"
             t = contact_time(pair, mstar, rstar, impact_speed, dim)
             if t < worst:
                 worst, why = t, f"grain '{grains[g]['name']}' against {other}"
@@ -1371,5 +1464,6 @@ def contact_setup(grains, walls, dim, first_row, rolling, steps_per_contact, imp
             "dt_contact": worst / steps_per_contact, "contact_time": worst,
             "contact_time_pair": why, "impact_speed": impact_speed,
             "materials": [m.name for m in mats], "softening_warning": warning,
+            "lubrication": lub, "dt_lubrication": dt_lub, "lubrication_pair": lub_why,
             "bound_min": (float(geometry["bound"][touching].min()) if bound_min is None
                           else bound_min)}

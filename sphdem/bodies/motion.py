@@ -149,7 +149,9 @@ class RigidBodies:
             torque, external = b["torque"], self.external
             if self.contacts is not None:   # the total force of step n
                 torque = torque + b["contact_torque"]
-                external = external + b["contact_force"]
+                # but the lubrication's: an explicit stiff damper over the half step would
+                # send the half-step velocities the wrong way (contact.py docstring)
+                external = external + b["contact_force"] - b["lubrication_force"]
             rigid.bodies_predictor(self.moving, b["free"], dt, b["centre"], b["quat"], b["vel"],
                                    b["omega"], b["angmom"], b["force"], torque,
                                    external, b["mass"], self.inv_inertia, n["centre"],
@@ -205,7 +207,7 @@ class RigidBodies:
             rows = c.first + np.arange(c.ng)
             accel = np.linalg.norm(held_force[rows], axis=1) / b["mass"][rows]
             reach = 2.0 * (self.max_speed() * dt + 0.5 * float(accel.max()) * dt * dt)
-            if c.gap(2.0 * reach) > reach:
+            if c.gap(2.0 * reach + c.lub_reach) > reach + c.lub_reach:
                 nsub = 1
         motion = self._wall_contact_velocity(t + 0.5 * dt, surface=False)
         wall_vel = self._wall_contact_velocity(t + 0.5 * dt)

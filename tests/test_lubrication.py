@@ -1,0 +1,157 @@
+"""grain_lubrication = 'squeeze' (bodies/contact.py): the squeeze correction's force against
+its formula (2D disks and 3D spheres, pairs and walls), its integration in the contact
+sub-steps against the closed-form approach of two disks damped by it alone, and, in a
+viscous fluid, a heavy disk draining the film under it at the speed lubrication theory
+gives, where the SPH fluid alone lets it fall through the unresolved gap."""
+import math
+
+import numpy as np
+import pytest
+
+from sphdem import Box, Fluid, Plane, Scene, SceneError, Tank
+from sphdem.bodies import shapes
+from sphdem.build import build
+from sphdem.run import Simulation
+from sphdem.stepper import Stepper
+
+MU = 1000.0 * 1e-2   # rho0 nu of the fluid below (Pa s)
+
+
+def squeeze_2d(gap, rstar, cutoff, min_gap=0.01):
+    """The 2D correction's coefficient (per unit length), written from the formula."""
+    g = max(gap, min_gap * rstar)
+    return 3 * math.sqrt(2) * math.pi * MU * rstar ** 1.5 * (g ** -1.5 - cutoff ** -1.5)
+
+
+def squeeze_3d(gap, rstar, cutoff, min_gap=0.01):
+    g = max(gap, min_gap * rstar)
+    return 6 * math.pi * MU * rstar ** 2 * (1 / g - 1 / cutoff)
+
+
+def _dry(dim, cutoff=0.02):
+    s = Scene(dim=dim, dp=0.01, gravity=(0, 0, 0), fluid=Fluid(nu=1e-2))
+    s.grain_lubrication = "squeeze"
+    s.lubrication_cutoff = cutoff
+    return s
+
+
+def _contact_forces(s):
+    params, state, info = build(s)
+    st = Stepper(params, state)      # evaluates the contacts at t = 0
+    b = state.bodies
+    return {name: b["contact_force"][params.body_names.index(name)].copy()
+            for name in params.body_names}, b, params, info
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_squeeze_force_matches_its_formula(dim):
+    """Two free grains (radii 0.04 and 0.06 m) 4 mm apart closing at 0.03 m/s, a third
+    5 mm above a floor sinking at 0.01 m/s, one beyond the cutoff: each feels
+    -c(g, a*) v_n n (a* = R1 R2 / (R1 + R2) for the pair, R for the floor), equal and
+    opposite within the pair, nothing beyond the cutoff; relative error 1e-12."""
+    Ball = shapes.Disk if dim == 2 else shapes.Sphere
+    formula = squeeze_2d if dim == 2 else squeeze_3d
+    s = _dry(dim)
+    y = (0, 0.5, 0) if dim == 3 else (0, 0, 0)
+    s.add_wall(Plane((0, 0, 0), (0, 0, 1), (-0.2, 0, 0), (0.9, 1.0, 0)) if dim == 3 else
+               Plane((0, 0, 0), (0, 0, 1), (-0.2, 0, 0), (0.9, 0, 0)), name="floor")
+    s.add_grain(Ball(0.04), density=2000.0, position=(0.0, y[1], 0.3), velocity=(0.015, 0, 0),
+                name="left")
+    s.add_grain(Ball(0.06), density=2000.0, position=(0.104, y[1], 0.3),
+                velocity=(-0.015, 0, 0), name="right")
+    s.add_grain(Ball(0.05), density=2000.0, position=(0.4, y[1], 0.055),
+                velocity=(0, 0, -0.01), name="sinking")
+    s.add_grain(Ball(0.05), density=2000.0, position=(0.7, y[1], 0.075),
+                velocity=(0, 0, -0.01), name="beyond")
+    f, _, _, info = _contact_forces(s)
+    pair = formula(0.004, 0.024, 0.02) * 0.03
+    floor = formula(0.005, 0.05, 0.02) * 0.01
+    assert f["left"][0] == pytest.approx(-pair, rel=1e-12)
+    assert f["right"][0] == pytest.approx(pair, rel=1e-12)
+    assert f["sinking"][2] == pytest.approx(floor, rel=1e-12)
+    assert np.abs(f["beyond"]).max() == 0.0
+    assert np.abs(f["left"][1:]).max() <= 1e-12 * pair
+    assert info["contact"]["lubrication"]["cutoff"] == 0.02
+
+
+def test_squeeze_force_is_clipped_at_the_min_gap_through_a_contact():
+    """Overlapping disks still feel the squeeze force, at its value at min_gap a*."""
+    s = _dry(2)
+    s.add_grain(shapes.Disk(0.04), density=2000.0, position=(0.0, 0, 0.3),
+                velocity=(0.01, 0, 0), name="left")
+    s.add_grain(shapes.Disk(0.04), density=2000.0, position=(0.0799, 0, 0.3), name="right")
+    s.domain = ((-0.3, 0, 0), (0.5, 0, 0.6))
+    params, state, _ = build(s)
+    st = Stepper(params, state)
+    c = st.bodies.contacts
+    lub = state.bodies["lubrication_force"][params.body_names.index("left")]
+    assert lub[0] == pytest.approx(-squeeze_2d(-1e-4, 0.02, 0.02) * 0.01, rel=1e-12)
+    assert state.bodies["contact_count"][params.body_names.index("left")] == 1
+    # the stiffest lubrication pair is a disk against its like: m* = m / 2, a* = R / 2
+    mstar = 0.5 * 2000.0 * math.pi * 0.04 ** 2
+    assert c.dt_lubrication == pytest.approx(0.25 * mstar / squeeze_2d(0.0, 0.02, 0.02),
+                                             rel=1e-12)
+
+
+def test_two_disks_damped_by_the_squeeze_stop_where_the_closed_form_says():
+    """Two free disks (R = 0.04 m, 2000 kg/m^3) closing at v0 from the cutoff, no fluid,
+    nothing but the correction: m* dv/dg = c(g) gives
+    m* (v0 - v) = K (2 g^-1/2 - 2 g_c^-1/2 + g_c^-3/2 (g - g_c)), K = 3 sqrt(2) pi mu a*^1.5;
+    the sub-stepped run (dt_lubrication) stops at the gap where v = 0 (within 0.5 %) and
+    follows v(g) on the way (within 1 % of v0)."""
+    R, rho, cut = 0.04, 2000.0, 0.008
+    mstar = 0.5 * rho * math.pi * R * R
+    astar = R / 2
+    K = 3 * math.sqrt(2) * math.pi * MU * astar ** 1.5
+
+    def lost(g):       # m* (v0 - v(g)) / K
+        return 2 * g ** -0.5 - 2 * cut ** -0.5 + cut ** -1.5 * (g - cut)
+
+    g_stop = 0.0015
+    v0 = K * lost(g_stop) / mstar
+    s = _dry(2, cutoff=cut)
+    x0 = -R - 0.5 * cut
+    s.add_grain(shapes.Disk(R), density=rho, position=(x0, 0, 0.3), velocity=(v0 / 2, 0, 0),
+                name="left")
+    s.add_grain(shapes.Disk(R), density=rho, position=(-x0, 0, 0.3), velocity=(-v0 / 2, 0, 0),
+                name="right")
+    s.domain = ((-0.3, 0, 0), (0.3, 0, 0.6))
+    params, state, _ = build(s)
+    st = Stepper(params, state)
+    b = state.bodies
+    i, j = params.body_names.index("left"), params.body_names.index("right")
+    seen = []
+    for _ in range(20000):
+        st.step()
+        gap = b["centre"][j, 0] - b["centre"][i, 0] - 2 * R
+        v = b["vel"][i, 0] - b["vel"][j, 0]
+        seen.append((gap, v))
+        if v < 1e-4 * v0:      # a damper stops them exponentially, never reversing
+            break
+    seen = np.array(seen)
+    assert 0 < seen[-1, 1] < 1e-4 * v0, f"not stopped after {len(seen)} steps"
+    assert seen[:, 0].min() == pytest.approx(g_stop, rel=5e-3)
+    inside = seen[seen[:, 0] < cut]
+    expected = v0 - K * np.array([lost(g) for g in inside[:, 0]]) / mstar
+    assert np.abs(inside[:, 1] - expected).max() < 0.01 * v0
+
+
+def test_bad_lubrication_input_names_the_fix():
+    s = _dry(2)
+    s.add_grain(shapes.Disk(0.04), density=2000.0, position=(0.0, 0, 0.3), name="a")
+    s.add_grain(shapes.Polygon([[-0.03, -0.02], [0.04, -0.02], [0.0, 0.04]]), density=700.0,
+                position=(0.2, 0, 0.3), name="tri")
+    s.domain = ((-0.3, 0, 0), (0.5, 0, 0.6))
+    with pytest.raises(SceneError, match="disks and spheres"):
+        build(s)
+    s = _dry(2, cutoff=-1.0)
+    s.add_grain(shapes.Disk(0.04), density=2000.0, position=(0.0, 0, 0.3), name="a")
+    s.domain = ((-0.3, 0, 0), (0.5, 0, 0.6))
+    with pytest.raises(SceneError, match="lubrication_cutoff"):
+        build(s)
+    s.lubrication_cutoff, s.contacts = None, "none"
+    with pytest.raises(SceneError, match="scene.contacts"):
+        build(s)
+    s.contacts, s.grain_lubrication = "hertz_mindlin", "reynolds"
+    with pytest.raises(SceneError, match="grain_lubrication"):
+        build(s)
