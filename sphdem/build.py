@@ -31,12 +31,13 @@ SPLASH_HEADROOM = 4.0
 VERLET_VISCOUS_MARGIN = 10.0
 # surface nodes of a level-set grain (contacts): this many across its smallest width
 NODES_ACROSS = {2: 40, 3: 16}
-LOCKED_INERTIA = 1e30
+LOCKED_INERTIA = 1e30    # the rotational inertia factor of a grain with rotation='locked'
 # with contacts, grains may start overlapping walls and each other by this many dp
-# the gap below which the SPH squeeze force between disks stops growing (it saturates at
-# lubrication's value at ~0.8 dp for a = 4 and 8 dp: validation/lubrication.py)
-LUBRICATION_CUTOFF_DP = 0.8
-OVERLAP_TOLERANCE = 0.1   # the rotational inertia factor of a grain with rotation='locked'
+OVERLAP_TOLERANCE = 0.1
+# the gap below which the SPH squeeze force stops growing: lubrication's force equals the
+# saturated SPH one at 0.93-1.20 dp for a* = 2-8 dp, disk pairs and disk-wall, c0 = 0.5 m/s
+# (0.93-1.50 dp over c0 = 0.1-2 at a* = 2 dp): validation/lubrication.py
+LUBRICATION_CUTOFF_DP = 1.0
 
 
 def _periodic_columns(scene):
@@ -586,12 +587,10 @@ def _contact_setup(scene, grains, n_walls, dlo, dhi, gravity, info, table):
                        "materials": setup["materials"], "walls": len(walls),
                        "stiffness_scale": scene.contact_stiffness_scale}
     if scene.grain_lubrication != "none":
-        mu, cutoff, min_gap = setup["lubrication"]
+        mu, cutoff, min_gap, _ = setup["lubrication"]
         info["contact"]["lubrication"] = {
             "model": scene.grain_lubrication, "mu": float(mu), "cutoff": float(cutoff),
-            "min_gap_over_rstar": float(min_gap),
-            "dt_lubrication": float(setup["dt_lubrication"]),
-            "limited_by": setup["lubrication_pair"]}
+            "min_gap_over_rstar": float(min_gap)}
     if scene.contact_stiffness_scale != 1.0:
         info["warnings"].append(setup["softening_warning"])
     return setup

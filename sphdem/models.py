@@ -125,14 +125,15 @@ REGISTRY = {
     },
     "grain_lubrication": {
         "none": Model("none", "no correction: the squeeze force between grains (and with "
-                      "walls) is what the SPH fluid resolves, which saturates below ~0.8 dp "
+                      "walls) is what the SPH fluid resolves, which saturates below ~1 dp "
                       "(validation/lubrication.py)", "-"),
         "squeeze": Model("squeeze", "the leading lubrication term the unresolved gap "
                          "misses, added along the normal of disks and spheres within "
-                         "scene.lubrication_cutoff (default 0.8 dp) of each other or of a "
+                         "scene.lubrication_cutoff (default 1 dp) of each other or of a "
                          "wall: 2D 3 sqrt(2) pi mu a*^1.5 (g^-1.5 - g_c^-1.5) v_n, 3D "
                          "6 pi mu a*^2 (1/g - 1/g_c) v_n, g clipped at "
-                         "scene.lubrication_min_gap a* (0.01)",
+                         "scene.lubrication_min_gap a* (0.01), the coefficient capped at "
+                         "0.25 m* / dt_contact (stable sub-steps)",
                          "Reynolds lubrication (2D: sphdem contact.py); Brenner 1961; "
                          "Ball & Melrose 1995 Adv. Colloid Interface Sci. 59:19 (the "
                          "cut-off correction)"),

@@ -13,6 +13,7 @@ from sphdem.bodies import shapes
 from sphdem.build import build
 from sphdem.run import Simulation
 from sphdem.stepper import Stepper
+from test_grains import _tank_with_grain
 
 MU = 1000.0 * 1e-2   # rho0 nu of the fluid below (Pa s)
 
@@ -74,30 +75,33 @@ def test_squeeze_force_matches_its_formula(dim):
     assert info["contact"]["lubrication"]["cutoff"] == 0.02
 
 
-def test_squeeze_force_is_clipped_at_the_min_gap_through_a_contact():
-    """Overlapping disks still feel the squeeze force, at its value at min_gap a*."""
+@pytest.mark.parametrize("min_gap,capped", [(0.01, False), (1e-4, True)])
+def test_squeeze_force_is_clipped_at_the_min_gap_and_capped(min_gap, capped):
+    """Overlapping disks still feel the squeeze force, at its value at min_gap a*; where
+    that coefficient exceeds LUB_STEP m* / dt_contact (a roughness of 1e-4 a*), it is
+    capped there, so the explicit contact sub-steps stay stable (rel 1e-12)."""
     s = _dry(2)
+    s.lubrication_min_gap = min_gap
     s.add_grain(shapes.Disk(0.04), density=2000.0, position=(0.0, 0, 0.3),
                 velocity=(0.01, 0, 0), name="left")
     s.add_grain(shapes.Disk(0.04), density=2000.0, position=(0.0799, 0, 0.3), name="right")
     s.domain = ((-0.3, 0, 0), (0.5, 0, 0.6))
-    params, state, _ = build(s)
-    st = Stepper(params, state)
-    c = st.bodies.contacts
+    params, state, info = build(s)
+    Stepper(params, state)
     lub = state.bodies["lubrication_force"][params.body_names.index("left")]
-    assert lub[0] == pytest.approx(-squeeze_2d(-1e-4, 0.02, 0.02) * 0.01, rel=1e-12)
     assert state.bodies["contact_count"][params.body_names.index("left")] == 1
-    # the stiffest lubrication pair is a disk against its like: m* = m / 2, a* = R / 2
     mstar = 0.5 * 2000.0 * math.pi * 0.04 ** 2
-    assert c.dt_lubrication == pytest.approx(0.25 * mstar / squeeze_2d(0.0, 0.02, 0.02),
-                                             rel=1e-12)
+    cap = 0.25 * mstar / info["contact"]["dt_contact"]
+    film = squeeze_2d(-1e-4, 0.02, 0.02, min_gap)
+    assert (film > cap) == capped
+    assert lub[0] == pytest.approx(-min(film, cap) * 0.01, rel=1e-12)
 
 
 def test_two_disks_damped_by_the_squeeze_stop_where_the_closed_form_says():
     """Two free disks (R = 0.04 m, 2000 kg/m^3) closing at v0 from the cutoff, no fluid,
     nothing but the correction: m* dv/dg = c(g) gives
     m* (v0 - v) = K (2 g^-1/2 - 2 g_c^-1/2 + g_c^-3/2 (g - g_c)), K = 3 sqrt(2) pi mu a*^1.5;
-    the sub-stepped run (dt_lubrication) stops at the gap where v = 0 (within 0.5 %) and
+    the sub-stepped run stops at the gap where v = 0 (within 0.5 %) and
     follows v(g) on the way (within 1 % of v0)."""
     R, rho, cut = 0.04, 2000.0, 0.008
     mstar = 0.5 * rho * math.pi * R * R
@@ -155,3 +159,31 @@ def test_bad_lubrication_input_names_the_fix():
     s.contacts, s.grain_lubrication = "hertz_mindlin", "reynolds"
     with pytest.raises(SceneError, match="grain_lubrication"):
         build(s)
+
+
+@pytest.mark.slow
+def test_a_heavy_disk_drains_the_film_under_it_as_lubrication_says():
+    """A free disk (R = 4 dp, twice the fluid's density) released 1 dp above the floor of a
+    tank at rest, grain_pressure = 'solid_pairs' (its buoyancy kept across the gap:
+    tests/test_grain_gaps.py) and grain_lubrication = 'squeeze'. Under the cutoff the film
+    holds the disk's submerged weight F = (rho_s - rho0) g pi R^2, so it sinks at
+    v(g) = F g^1.5 / (3 sqrt(2) pi mu R^1.5) (a* = R against a plane). Measured (cutoff
+    1 dp): v / v(g) 0.97-1.00 once g < 0.18 dp (t > 0.75 s), 0.62-0.95 on the way down from
+    0.7 dp (the outer flow and the SPH part still adjusting); at t = 0.8 s the gap is
+    0.16 dp, where 'none' lands it (gap 0) at t = 0.34 s. Bounds: within 6 % under
+    0.18 dp, the gap at t = 0.8 s within 0.1-0.2 dp."""
+    dp, R = 0.01, 0.04
+    s = _tank_with_grain(dp, 2000.0, R + dp)
+    s.grain_pressure = "solid_pairs"
+    s.grain_lubrication = "squeeze"
+    s.t_end, s.output_interval, s.probe_interval = 0.8, 0.4, 0.005
+    sim = Simulation(s, progress=False)
+    sim.run()
+    g = sim.grains.by_name()["g"]
+    gap = g["centre"][:, 2] - R
+    k = 3 * math.sqrt(2) * math.pi * MU * R ** 1.5
+    lubrication = -1000.0 * 9.81 * math.pi * R * R * np.maximum(gap, 0.01 * R) ** 1.5 / k
+    thin = gap < 0.18 * dp
+    assert thin.sum() > 10
+    assert np.abs(g["vel"][thin, 2] / lubrication[thin] - 1.0).max() < 0.06
+    assert 0.1 * dp < gap[-1] < 0.2 * dp

@@ -32,7 +32,7 @@ The force -F_n n + F_t acts on i at the middle of the overlap, its opposite on j
 about each centre of mass with minimum-image offsets across periodic axes.
 
 Lubrication (grain_lubrication = 'squeeze'): the fluid a gap under ~dp cannot hold also
-cannot drain: the SPH squeeze force between two disks saturates below ~0.8 dp (at the value
+cannot drain: the SPH squeeze force between two disks saturates below ~1 dp (at the value
 lubrication gives there; validation/lubrication.py) while the film's grows without bound.
 For disks and spheres within `cutoff` of each other or of a wall (a plane, a* = R) the
 missing part of the leading squeeze term is added along the normal,
@@ -40,10 +40,15 @@ missing part of the leading squeeze term is added along the normal,
   3D  F = -6 pi mu a*^2 (1/g - 1/cutoff) v_n n
 (the Reynolds equation for the gap g + x^2 / 2a*: 2D integrated here, 3D Brenner 1961 /
 Cox 1974), g clipped at min_gap a* (roughness; it also holds the force finite through a
-contact), a* = R_i R_j / (R_i + R_j). It is integrated in the contact sub-steps, whose
-step it may shorten (`dt_lubrication`), and is kept apart in `lubrication_force` so the
-SPH predictor's half-step kick leaves it out (an explicit stiff damper there would send the
-half-step velocities the fluid pass sees the wrong way; the corrector restarts from n).
+contact), a* = R_i R_j / (R_i + R_j). It is integrated in the contact sub-steps with its
+coefficient capped at LUB_STEP m* / dt_contact (m* = m_i m_j / (m_i + m_j), m for a wall), so
+the explicit sub-steps stay stable without shortening them (c h / m* <= LUB_STEP for each
+pair; a grain with n lubricated neighbours sees at most n LUB_STEP / 2): where the cap acts
+the film would stop the relative motion within a sub-step, the capped damper stops it in a
+few, letting the gap close by a few v dt_contact more, far under the roughness min_gap a*.
+It is kept apart in `lubrication_force` so the SPH predictor's half-step kick leaves it
+out (an explicit stiff damper there would send the half-step velocities the fluid pass
+sees the wrong way; the corrector restarts from n).
 
 Geometry: disks and spheres analytically, with each other and with walls. Other grains
 (polygons, ellipses, ellipsoids, meshes) by level sets (levelset.py; Kawamoto et al.
@@ -96,21 +101,24 @@ ROLLING = ("none", "constant_torque", "elastic_plastic")
 ROLLING_DAMPING = 0.3   # eta_r of the elastic-plastic model: the value Ai et al. (2011) use
 HISTORY = 6             # per-contact history: tangential spring xi (0:3), rolling spring (3:6)
 BIG = 1e30
-LUB_STEP = 0.25         # contact sub-step over the stiffest lubrication pair's m* / c
+LUB_STEP = 0.25         # the squeeze damper's cap: c dt_contact / m* at most this
 
 
 @njit(cache=True, inline="always")
-def lubrication_coefficient(gap, rstar, lub, law3d):
+def lubrication_coefficient(gap, rstar, mstar, lub, law3d):
     """c in F = -c v_n n of the squeeze correction (module docstring) at surface gap `gap`
-    for the reduced radius rstar; lub = (mu, cutoff, min_gap as a fraction of rstar)."""
+    for the reduced radius rstar and mass mstar, capped at LUB_STEP mstar / dt_contact;
+    lub = (mu, cutoff, min_gap as a fraction of rstar, dt_contact)."""
     mu, cut = lub[0], lub[1]
     g = max(gap, lub[2] * rstar)
     if g >= cut:
         return 0.0
     if law3d:
-        return 6.0 * math.pi * mu * rstar * rstar * (1.0 / g - 1.0 / cut)
-    return 3.0 * math.sqrt(2.0) * math.pi * mu * rstar * math.sqrt(rstar) * (
-        g ** -1.5 - cut ** -1.5)
+        c = 6.0 * math.pi * mu * rstar * rstar * (1.0 / g - 1.0 / cut)
+    else:
+        c = 3.0 * math.sqrt(2.0) * math.pi * mu * rstar * math.sqrt(rstar) * (
+            g ** -1.5 - cut ** -1.5)
+    return min(c, LUB_STEP * mstar / lub[3])
 
 
 # -- small vector helpers -------------------------------------------------------------
@@ -634,7 +642,8 @@ def wall_contacts(first_row, centre, vel, omega, vel_d, omega_d, radius, bound, 
                         wall_xi[g, w, d] = 0.0
                 if lubricated:
                     # the wall is a plane to the film: a* = R
-                    c = lubrication_coefficient(-delta, radius[g], lub, law3d)
+                    c = lubrication_coefficient(-delta, radius[g], 1.0 / max(inv_mass[g], 1e-300),
+                                                lub, law3d)
                     vn = 0.0
                     for d in range(3):
                         vn += (vel[b, d] - wall_vel[w, d]) * mask3[d] * n[d]
@@ -946,7 +955,9 @@ def pair_contacts(first_row, start, partner, xi, on, centre, vel, omega, vel_d, 
                         f[d] = 0.0
                         m[d] = 0.0
                 if lubricated:
-                    c = lubrication_coefficient(-delta, rstar, lub, law3d)
+                    c = lubrication_coefficient(-delta, rstar,
+                                                1.0 / max(inv_mass[i] + inv_mass[j], 1e-300),
+                                                lub, law3d)
                     vn = _dot(vrel, n)
                     for d in range(3):
                         pair_lub[k, d] = -c * vn * n[d]
@@ -1187,11 +1198,10 @@ class Contacts:
         self.wall_mat, self.wall_body = s["wall_material"], s["wall_body"]
         self.skin = 0.2 * s["bound_min"]
         # (mu, cutoff, min_gap / a*) of the squeeze correction; mu = 0: none
-        self.lub = s.get("lubrication", np.zeros(3))
+        self.lub = s.get("lubrication", np.zeros(4))
         self.lub_reach = float(self.lub[1]) if self.lub[0] > 0 else 0.0
         # pairs within the cutoff of each other stay listed until one moved skin / 2
         self.list_reach = self.skin + self.lub_reach
-        self.dt_lubrication = s.get("dt_lubrication", math.inf)
         diameter = 2.0 * float(self.bound[s["kind"] >= 0].max()) + self.list_reach
         extent = self.hi3 - self.lo3
         self.ncell = np.maximum(np.floor(extent / diameter), 1).astype(np.int64)
@@ -1334,7 +1344,7 @@ class Contacts:
         dt = self.dt_contact
         if self.law3d and v > v0:
             dt = self.dt_contact * (v0 / v) ** 0.2
-        return min(dt, self.dt_lubrication)
+        return dt
 
     def n_substeps(self, dt, grain_speed=0.0):
         return max(1, int(math.ceil(dt / self.time_step(grain_speed) * (1.0 - 1e-12))))
@@ -1391,8 +1401,10 @@ def contact_setup(grains, walls, dim, first_row, rolling, steps_per_contact, imp
     body (row); a 'mesh' wall's par[0] indexes `meshes` (closed trimesh meshes);
     `lubrication`: None or (mu, cutoff, min_gap as a fraction of a*) of the squeeze
     correction. Returns the arrays `Contacts` uses, the contact time step and what it
-    is limited by, and the lubrication's sub-step (LUB_STEP m* / c of its stiffest pair)."""
-    lub = np.zeros(3) if lubrication is None else np.array(lubrication, float)
+    is limited by (and, under "lubrication", (mu, cutoff, min_gap, dt_contact))."""
+    lub = np.zeros(4)
+    if lubrication is not None:
+        lub[:3] = lubrication
     mats = []
     for item in list(grains) + list(walls):
         if item["material"] not in mats:
@@ -1419,7 +1431,6 @@ def contact_setup(grains, walls, dim, first_row, rolling, steps_per_contact, imp
     mass = np.where(free, 1.0 / np.maximum(inv_mass, 1e-300), np.inf)
     # the stiffest (shortest) collision: each grain against its own kind and every wall
     worst, why, peak = math.inf, "", (0.0, 1.0)
-    dt_lub, lub_why = math.inf, ""
     touching = np.flatnonzero(radius > 0)
     # per material, the free grain of smallest m^2 / R (3D Hertz: t_c ~ (m^2/R)^(1/5)) or
     # mass (2D: t_c ~ sqrt(m)) has the shortest contacts
@@ -1438,9 +1449,6 @@ def contact_setup(grains, walls, dim, first_row, rolling, steps_per_contact, imp
         for pair, mstar, rstar, other in cases:
             if not np.isfinite(mass[g]):
                 continue        # a fixed grain does not move: its partner's case counts
-            c = lubrication_coefficient(0.0, rstar, lub, dim == 3) if lub[0] > 0 else 0.0
-            if c > 0 and LUB_STEP * mstar / c < dt_lub:
-                dt_lub, lub_why = LUB_STEP * mstar / c, f"grain '{grains[g]['name']}' against {other}"
             t = contact_time(pair, mstar, rstar, impact_speed, dim)
             if t < worst:
                 worst, why = t, f"grain '{grains[g]['name']}' against {other}"
@@ -1451,6 +1459,8 @@ def contact_setup(grains, walls, dim, first_row, rolling, steps_per_contact, imp
                f"a collision at {impact_speed:.3g} m/s now overlaps up to {peak[0]:.3g} m, "
                f"{peak[0] / peak[1]:.2%} of the radius of {why.split(' against')[0]}, "
                f"{stiffness_scale ** (-0.4 if dim == 3 else -0.5):.3g} x the true overlap")
+    dt_contact = worst / steps_per_contact
+    lub[3] = dt_contact
     geometry = _levelset_arrays(grains)
     kinds = np.array([WALL_KINDS[w["kind"]] for w in walls], np.int64)
     par = np.array([w["par"] for w in walls], float).reshape(len(walls), 12)
@@ -1461,9 +1471,9 @@ def contact_setup(grains, walls, dim, first_row, rolling, steps_per_contact, imp
             "wall_material": np.array([mats.index(w["material"]) for w in walls], np.int64),
             "wall_body": np.array([w["body"] for w in walls], np.int64),
             "mesh_walls": mesh_wall_arrays(list(meshes), 2.0 * float(geometry["bound"].max())),
-            "dt_contact": worst / steps_per_contact, "contact_time": worst,
+            "dt_contact": dt_contact, "contact_time": worst,
             "contact_time_pair": why, "impact_speed": impact_speed,
             "materials": [m.name for m in mats], "softening_warning": warning,
-            "lubrication": lub, "dt_lubrication": dt_lub, "lubrication_pair": lub_why,
+            "lubrication": lub,
             "bound_min": (float(geometry["bound"][touching].min()) if bound_min is None
                           else bound_min)}
