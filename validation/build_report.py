@@ -3,7 +3,7 @@ import os
 
 from common import REPORT
 
-ORDER = ["cases", "convergence", "accuracy_vs_cost", "shifting", "dambreak_impact", "grains", "contacts", "surge",
+ORDER = ["cases", "convergence", "accuracy_vs_cost", "shifting", "dambreak_impact", "grains", "contacts", "lubrication", "surge",
          "surge_nose",
          "suspension", "suspension_rerun", "debris",
          "failures"]

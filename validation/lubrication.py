@@ -18,13 +18,16 @@ summary.json exists there (or in validation/archive/) is read, not run again.
     python validation/lubrication.py [--quick] [--report-only]
 """
 import argparse
+import json
 import math
 import os
 import sys
+import time
 
 import numpy as np
 
-from common import ROOT, plt, resumable_run, savefig, table, write_section, completed_runs
+from common import (ROOT, archive_run, code_version, completed_runs, plt, restore_runs,
+                    resumable_run, savefig, table, write_section)
 
 sys.path.insert(0, os.path.join(ROOT, "cases"))
 from squeeze_disks_2d import lubrication_force  # noqa: E402
@@ -32,7 +35,9 @@ from squeeze_disks_2d import lubrication_force  # noqa: E402
 from sphdem.build import LUBRICATION_CUTOFF_DP  # noqa: E402
 
 
+CORRECTED_AT_DP = (0.25, 0.5, 0.75, 1.0)
 RUNS_DIR = os.path.join(ROOT, "validation", "runs", "lubrication")
+DRAIN_DIR = os.path.join(ROOT, "validation", "runs", "lubrication_drain")
 # name: (settings, in --quick)
 RUNS = {
     "disk_n4_c0.1": ({"n_radius": 4, "c0": 0.1}, True),
@@ -43,6 +48,80 @@ RUNS = {
     "wall_n4": ({"n_radius": 4, "partner": "wall"}, True),
     "wall_n8": ({"n_radius": 8, "partner": "wall"}, False),
 }
+
+
+def drain(model):
+    """A free disk (R = 4 dp, twice the fluid's density) released 1 dp above the floor of a
+    tank at rest (tests/test_lubrication.py's scene), grain_pressure = solid_pairs,
+    grain_lubrication = `model`, to t = 1 s: its sink speed against the film's
+    v(g) = (rho_s - rho0) g pi R^2 g^1.5 / (3 sqrt(2) pi mu R^1.5)."""
+    out = os.path.join(DRAIN_DIR, model)
+    restore_runs(out)
+    path = os.path.join(out, "summary.json")
+    if os.path.exists(path):
+        with open(path) as f:
+            return json.load(f)
+    from sphdem import Box, Fluid, Scene, Tank
+    from sphdem.bodies import shapes
+    from sphdem.run import Simulation
+    dp, R, nu, W = 0.01, 0.04, 1e-2, 0.4
+    s = Scene(dim=2, dp=dp, fluid=Fluid(nu=nu))
+    s.add_fluid(Box((0, 0, 0), (W, 0, 0.3)))
+    s.add_wall(Tank((0, 0, 0), (W, 0, 0.6)), name="tank")
+    s.add_grain(shapes.Disk(R), density=2000.0, position=(W / 2, 0, R + dp), name="g")
+    s.grain_pressure, s.grain_lubrication = "solid_pairs", model
+    s.t_end, s.output_interval, s.probe_interval = 1.0, 0.5, 0.005
+    t0 = time.perf_counter()
+    sim = Simulation(s, progress=False, threads=1, write_vtk=False)
+    sim.run()
+    g = sim.grains.by_name()["g"]
+    gap = g["centre"][:, 2] - R
+    mu = 1000.0 * nu
+    film = -1000.0 * 9.81 * math.pi * R * R * np.maximum(gap, 0.01 * R) ** 1.5 / (
+        3.0 * math.sqrt(2.0) * math.pi * mu * R ** 1.5)
+    landed = np.flatnonzero(gap < 0.01 * dp)
+    summary = {"model": model, "t": g["time"].tolist(), "gap_dp": (gap / dp).tolist(),
+               "v": g["vel"][:, 2].tolist(), "v_film": film.tolist(),
+               "landing_time": float(g["time"][landed[0]]) if landed.size else None,
+               "gap_end_dp": float(gap[-1] / dp), "wall_seconds": time.perf_counter() - t0,
+               "code": code_version()}
+    os.makedirs(out, exist_ok=True)
+    with open(path, "w") as f:
+        json.dump(summary, f)
+    archive_run(out)
+    return summary
+
+
+def drain_text(runs):
+    """The drain's paragraph and figure from the runs of drain()."""
+    parts = []
+    fig, ax = plt.subplots(figsize=(5, 4))
+    for model, d in runs.items():
+        gap, v, film = (np.array(d[k]) for k in ("gap_dp", "v", "v_film"))
+        ax.loglog(gap[gap > 0.005], (v / film)[gap > 0.005], label=model)
+        if d["landing_time"] is not None:
+            parts.append(f"with grain_lubrication = '{model}' the disk lands (gap under "
+                         f"0.01 dp) at t = {d['landing_time']:.2f} s, falling at up to "
+                         f"{np.nanmax((v / film)[(gap > 0.02) & (gap < 0.5)]):.0f} times the "
+                         "film's speed")
+        else:
+            thin = (gap > 0) & (gap < 0.18)
+            mid = (gap >= 0.18) & (gap < 0.5)
+            r_thin, r_mid = (v / film)[thin], (v / film)[mid]
+            parts.append(f"with '{model}' it is at {d['gap_end_dp']:.3f} dp at t = 1 s, "
+                         f"sinking at {r_thin.min():.3f}-{r_thin.max():.3f} of the film's "
+                         f"speed under 0.18 dp and {r_mid.min():.2f}-{r_mid.max():.2f} of it "
+                         "between 0.18 and 0.5 dp (the SPH part's shortfall above the "
+                         "cutoff, as in the table)")
+    ax.axhline(1.0, color="k", lw=0.8)
+    ax.set_xlabel("gap / dp")
+    ax.set_ylabel("sink speed / film's speed")
+    ax.legend()
+    savefig(fig, "lubrication_drain.png")
+    return ("A heavy disk draining the film under it (R = 4 dp, rho_s = 2 rho0, released 1 dp "
+            "above the floor of a tank at rest, grain_pressure = solid_pairs so that its "
+            "buoyancy holds across the gap; figure lubrication_drain.png): " + "; ".join(parts)
+            + ".")
 
 
 def run_all(quick, report_only):
@@ -69,39 +148,88 @@ def corrected(s):
     return gap, np.array(s["force"]) + corr, cut
 
 
-def report(runs):
+def _crossing(gap_dp, ratio):
+    """The largest gap (dp) under which F_sph / F_lub stays below 1."""
+    order = np.argsort(gap_dp)
+    g, r = gap_dp[order], ratio[order]
+    above = np.flatnonzero(r >= 1.0)
+    return float(g[above[0]]) if above.size else float("nan")
+
+
+def _c0_reading(rows):
+    """What the a* = 2 dp disk runs at several c0 say about compressibility."""
+    by_c0 = sorted((r[4], r[11], r[5]) for r in rows if r[1] == "disk" and r[3] == 2)
+    if len(by_c0) < 2:
+        return ""
+    (c_lo, g_lo, rho_lo), (c_hi, g_hi, rho_hi) = by_c0[0], by_c0[-1]
+    text = (f"From c0 = {c_lo:g} to {c_hi:g} m/s (a* = 2 dp; the density at the end "
+            f"{rho_lo:.2%} to {rho_hi:.2%} above rho0) g_s goes from {g_lo:.2f} to "
+            f"{g_hi:.2f} dp")
+    if g_hi >= g_lo:
+        return text + (": it does not fall as the fluid gets stiffer, so the resolution, not "
+                       "the compressibility, sets the saturation.")
+    return text + ": a stiffer fluid holds the film to smaller gaps, so the compressibility " \
+                  "takes part in the saturation."
+
+
+def _findings(rows):
+    """The calibration's reading, from the table's rows (columns as in report)."""
+    base = [r for r in rows if r[4] == 0.5]
+    col = {x: 13 + i for i, x in enumerate(CORRECTED_AT_DP)}
+    lo = lambda k, rs=base: min(r[k] for r in rs)
+    hi = lambda k, rs=base: max(r[k] for r in rs)
+    return (f"Findings. The SPH fluid's squeeze force falls below lubrication's under "
+            f"g_< = {lo(9):.2f}-{hi(9):.2f} dp (c0 = 0.5; larger for larger a*) and "
+            f"saturates under ~1 dp: at the smallest gaps it is {lo(10):.3f}-{hi(10):.3f} of "
+            f"the film's force, i.e. the film's force at g_s = {lo(11):.2f}-{hi(11):.2f} dp. "
+            + _c0_reading(rows) + f" With the correction under g_c = {LUBRICATION_CUTOFF_DP:g} dp the force "
+            f"is {lo(col[0.25]):.3f}-{hi(col[0.25]):.3f} of the film's at 0.25 dp and "
+            f"{lo(col[0.5]):.3f}-{hi(col[0.5]):.3f} at 0.5 dp, but {lo(col[1.0]):.2f}-"
+            f"{hi(col[1.0]):.2f} at the cutoff: between g_c and g_< the SPH part is short of "
+            f"the film and the correction does not act (a blend that knew the SPH part per "
+            f"pair could close it; the contact sub-steps see only the gap).")
+
+
+def report(runs, drains):
     rows, fit = [], []
     for name, s in runs.items():
         p = s["params"]
         dp = p["dp"]
         gap, total, cut = corrected(s)
-        lub = np.array(s["force_lub"])
-        under = gap < cut
-        err = float(np.abs(total[under] / lub[under] - 1).max()) if under.any() else float("nan")
+        order = np.argsort(gap)
+        ratio = (total / np.array(s["force_lub"]))[order]
+        at = [float(np.interp(x * dp, gap[order], ratio)) for x in CORRECTED_AT_DP]
+        crossing = _crossing(np.array(s["gap_dp"]), np.array(s["force"]) / np.array(s["force_lub"]))
         rows.append([name, p.get("partner", "disk"), p["n_radius"], s["astar"] / dp, p["c0"],
                      s["max_density_rise"], s["ratio_at_gap_dp"].get("1", float("nan")),
                      s["ratio_at_gap_dp"].get("2", float("nan")),
-                     s["ratio_at_gap_dp"].get("3", float("nan")), s["saturation_force_over_lub"],
-                     s["saturation_gap_dp"], cut / dp, err, s.get("wall_seconds", float("nan"))])
+                     s["ratio_at_gap_dp"].get("3", float("nan")), crossing,
+                     s["saturation_force_over_lub"], s["saturation_gap_dp"], cut / dp, *at,
+                     s.get("wall_seconds", float("nan"))])
         if p["c0"] == 0.5:
             fit.append((s["astar"] / dp, s["saturation_gap_dp"]))
     text = ["## Squeeze films under the resolution (grain_lubrication)", "",
             "Two disks (or a disk and a wall) prescribed to approach at Re = 0.02 in a closed "
             "box (cases/squeeze_disks_2d.py); F_sph / F_lub is the fluid's force over the "
-            "leading squeeze term 3 sqrt(2) pi mu a*^1.5 g^-1.5 v at gaps of 1, 2, 3 dp; "
-            "F_sat / F_lub the same at the smallest gaps (0.1-0.35 dp); g_s the gap at "
-            "which lubrication's force equals the saturated SPH force; g_c the cutoff the "
-            "correction uses (build.LUBRICATION_CUTOFF_DP); the last column the largest "
-            "|F_sph + F_corr - F_lub| / F_lub under g_c.", "",
+            "leading squeeze term 3 sqrt(2) pi mu a*^1.5 g^-1.5 v at gaps of 1, 2, 3 dp, and "
+            "g_< the gap under which it stays below 1; F_sat / F_lub the same at the "
+            "smallest gaps (0.1-0.35 dp); g_s the gap at which lubrication's force equals "
+            "the saturated SPH force; g_c the cutoff the correction uses "
+            "(build.LUBRICATION_CUTOFF_DP); then (F_sph + F_corr) / F_lub at 0.25, 0.5, "
+            "0.75 and 1 dp (figure: lubrication_squeeze.png). max rho/rho0 - 1 is the "
+            "fluid's largest density at the end (the smallest gap): the weak "
+            "compressibility's 1 % is exceeded where mu V (nu ~ a at fixed Re) is large.", "",
             table(["run", "partner", "a/dp", "a*/dp", "c0 (m/s)", "max rho/rho0 - 1",
-                   "F_sph/F_lub @1dp", "@2dp", "@3dp", "F_sat/F_lub", "g_s/dp", "g_c/dp",
-                   "max err under g_c", "wall s"], rows), ""]
+                   "F_sph/F_lub @1dp", "@2dp", "@3dp", "g_</dp", "F_sat/F_lub", "g_s/dp",
+                   "g_c/dp", "corrected @0.25dp", "@0.5dp", "@0.75dp", "@1dp", "wall s"],
+                  rows), ""]
     if len(fit) >= 2:
         x, y = np.log([f[0] for f in fit]), np.log([f[1] for f in fit])
         slope, icpt = np.polyfit(x, y, 1)
         text += [f"Fit over the c0 = 0.5 runs: g_s / dp = {math.exp(icpt):.3f} (a*/dp)^"
                  f"{slope:.3f}: g_s depends weakly on a*, so the cutoff is a fixed "
                  f"g_c = {LUBRICATION_CUTOFF_DP:g} dp (build.LUBRICATION_CUTOFF_DP).", ""]
+    text += [_findings(rows), "", drain_text(drains), ""]
     write_section("lubrication", "\n".join(text), {"runs": rows, "fit": fit})
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
     for name, s in runs.items():
@@ -124,7 +252,7 @@ def main():
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--report-only", action="store_true")
     a = ap.parse_args()
-    report(run_all(a.quick, a.report_only))
+    report(run_all(a.quick, a.report_only), {m: drain(m) for m in ("none", "squeeze")})
 
 
 if __name__ == "__main__":
