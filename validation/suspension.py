@@ -486,6 +486,44 @@ def _gap_pressure_bullet(stats):
             + "; ".join(parts) + ".")
 
 
+def _lubrication_bullet(stats):
+    """d8_lubrication against d8_long on the same packings (phi, seed): what the squeeze
+    film the gaps under ~dp miss changes in mu_r, seed by seed, and the mean against KD."""
+    runs = {(round(r["params"]["phi"], 6), r["params"]["seed"]): r
+            for r in _level_runs(stats, "d8_lubrication")}
+    base = {(round(r["params"]["phi"], 6), r["params"]["seed"]): r
+            for r in _level_runs(stats, "d8_long")}
+    rows = _level_rows(stats, "d8_lubrication")
+    long_rows = _level_rows(stats, "d8_long")
+    parts = []
+    for phi in sorted({k[0] for k in runs}):
+        pairs = [(runs[k], base[k]) for k in sorted(runs) if k[0] == phi and k in base]
+        if not pairs or phi not in rows:
+            continue
+        change = np.array([a["mu_r"] / b["mu_r"] - 1.0 for a, b in pairs])
+        row = rows[phi]
+        n = len(pairs)
+        text = (f"phi = {phi:g} ({n} seed{'s' if n > 1 else ''}): mu_r {row['mu_r']:.3f}, "
+                f"{_pct(row['kd_rel_error'])} from KD")
+        if phi in long_rows and long_rows[phi]["seeds"] == n:
+            text += f" (fluid pairs alone on the same packings: {_pct(long_rows[phi]['kd_rel_error'])})"
+        if n > 1:
+            sem = row["mu_r_seed_std"] / math.sqrt(n - 1) / row["kd"]
+            text += f", standard error of the mean {100 * sem:.1f} %"
+        text += (f"; the change seed by seed {_span(100 * change, '{:+.1f}')} % "
+                 f"(mean {_pct(change.mean())})")
+        gaps = [(a["unresolved_gap_fraction"], b["unresolved_gap_fraction"]) for a, b in pairs]
+        text += (f"; gaps under 2h {np.mean([g[0] for g in gaps]):.2f} against "
+                 f"{np.mean([g[1] for g in gaps]):.2f}")
+        parts.append(text)
+    if not parts:
+        return None
+    return ("* **The squeeze film under ~dp** (d8_lubrication: d8_long's packings with "
+            "grain_lubrication = squeeze, the leading lubrication term the fluid cannot "
+            "resolve added under a 1 dp gap; validation/report/lubrication.md): "
+            + "; ".join(parts) + ".")
+
+
 def findings(stats):
     """What the runs show, with their numbers (empty until d8 has run); every verdict is
     computed from the runs, none is written in."""
@@ -496,7 +534,8 @@ def findings(stats):
     bullets = [_steady_bullet(stats, long_rows) if long_rows else None,
                _strain_bullet(stats, d8) if long_rows else None,
                _resolution_bullet(stats, d8, bool(long_rows)),
-               _channel_bullet(d8, long_rows), _gap_pressure_bullet(stats)]
+               _channel_bullet(d8, long_rows), _gap_pressure_bullet(stats),
+               _lubrication_bullet(stats)]
     beyond = [r for phi, r in d8.items() if r["phi_placed"] > FIT_UP_TO + 0.01
               and phi not in long_rows]
     if long_rows and beyond:
