@@ -379,7 +379,30 @@ def _lifted_text(lifted, pure, records):
                  "solid_pairs). Whether a boulder sliding over the bed in this matrix would be "
                  "lifted that much (a cylinder sliding by a wall in Stokes flow feels no lift) "
                  "is not established by these runs.")
+        text += _cushion_resolution(lifted, records)
     return text
+
+
+def _cushion_resolution(lifted, records):
+    """The cushion of the solid_pairs runs that differ only in resolution: its median in dp
+    and in metres at each, and whether it scales with dp (numerical) or keeps its size."""
+    runs = sorted(((s["params"]["n_depth"], s["build"]["dp"], records[s["dir"]]["bed_gap_dp"])
+                   for _, s, _ in lifted if grain_pressure(s["params"]) == "solid_pairs"
+                   and records[s["dir"]].get("bed_gap_dp")
+                   and _sensitivity_label(s).split(" and h0/dp")[0]
+                   == "grain_pressure = solid_pairs"), key=lambda r: r[0])
+    if len(runs) < 2:
+        return ""
+    (n_lo, dp_lo, g_lo), (n_hi, dp_hi, g_hi) = runs[0], runs[-1]
+    m_lo, m_hi = g_lo[1] * dp_lo, g_hi[1] * dp_hi
+    in_dp, in_m = g_hi[1] / g_lo[1] - 1.0, m_hi / m_lo - 1.0
+    verdict = ("it keeps its size in dp and shrinks with the spacing: a numerical cushion, set "
+               "by the resolution" if abs(in_dp) < abs(in_m) else
+               "it keeps its size in metres as dp shrinks: a cushion the flow sets, not the "
+               "spacing")
+    return (f" Refined from h0/dp = {n_lo} to {n_hi} (solid_pairs both), the boulders' median "
+            f"gap goes from {g_lo[1]:.2f} to {g_hi[1]:.2f} dp ({100 * in_dp:+.0f} %), i.e. "
+            f"from {100 * m_lo:.1f} to {100 * m_hi:.1f} cm ({100 * in_m:+.0f} %): {verdict}.")
 
 
 def _span_pct(values):

@@ -63,10 +63,11 @@ LEVELS = {
                        "set": ("t_visc=4", "grain_pressure=solid_pairs"), "pure": "d8"},
     # d8_long's packings with the squeeze film the gaps under ~dp miss
     # (grain_lubrication = squeeze; validation/lubrication.py): phi = 0.2 seed 1, and at
-    # phi = 0.4, where d8_long is on the target's bound, its five seeds
+    # phi = 0.4, where d8_long is on the target's bound, seeds 1-3 (seed 1 moved by -1 %
+    # and +0.4 % at 0.4 and 0.2, so seeds 4-5 were left: ~30 min a run two at once)
     "d8_lubrication": {"n_diameter": 8, "phi": (0.2, 0.4), "seed": (1,),
                        "set": ("t_visc=4", "grain_lubrication=squeeze"), "pure": "d8",
-                       "more_seeds": {0.4: (2, 3, 4, 5)}},
+                       "more_seeds": {0.4: (2, 3)}},
 }
 PHI_M = 0.82
 FIT_UP_TO = 0.4        # the targets (and the fit) stop at phi = 0.4
