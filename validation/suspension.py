@@ -496,7 +496,7 @@ def _lubrication_bullet(stats):
             for r in _level_runs(stats, "d8_long")}
     rows = _level_rows(stats, "d8_lubrication")
     long_rows = _level_rows(stats, "d8_long")
-    parts = []
+    parts, within = [], []
     for phi in sorted({k[0] for k in runs}):
         pairs = [(runs[k], base[k]) for k in sorted(runs) if k[0] == phi and k in base]
         if not pairs or phi not in rows:
@@ -504,25 +504,35 @@ def _lubrication_bullet(stats):
         change = np.array([a["mu_r"] / b["mu_r"] - 1.0 for a, b in pairs])
         row = rows[phi]
         n = len(pairs)
+        same = np.mean([b["mu_r"] for _, b in pairs])
         text = (f"phi = {phi:g} ({n} seed{'s' if n > 1 else ''}): mu_r {row['mu_r']:.3f}, "
-                f"{_pct(row['kd_rel_error'])} from KD")
-        if phi in long_rows and long_rows[phi]["seeds"] == n:
-            text += f" (fluid pairs alone on the same packings: {_pct(long_rows[phi]['kd_rel_error'])})"
+                f"{_pct(row['kd_rel_error'])} from KD (fluid pairs alone on the same packings "
+                f"{same:.3f}, {_pct(same / row['kd'] - 1.0)})")
         if n > 1:
             sem = row["mu_r_seed_std"] / math.sqrt(n - 1) / row["kd"]
             text += f", standard error of the mean {100 * sem:.1f} %"
         text += (f"; the change seed by seed {_span(100 * change, '{:+.1f}')} % "
                  f"(mean {_pct(change.mean())})")
+        spread = _seed_values(stats, "d8_long", phi)
+        if len(spread) > 1:
+            rel = spread.std() / spread.mean()
+            within.append(abs(change.mean()) <= rel and change.mean() <= rel / 2)
+            text += ((", within" if abs(change.mean()) <= rel else ", beyond")
+                     + f" d8_long's seed spread ({100 * rel:.1f} %)")
         gaps = [(a["unresolved_gap_fraction"], b["unresolved_gap_fraction"]) for a, b in pairs]
         text += (f"; gaps under 2h {np.mean([g[0] for g in gaps]):.2f} against "
                  f"{np.mean([g[1] for g in gaps]):.2f}")
         parts.append(text)
     if not parts:
         return None
+    # every change within the seed spread, none raising mu_r by half of it
+    verdict = (" The film's dissipation does not show in mu_r above the runs' own scatter: "
+               "the shortfall from KD at phi = 0.4 does not come from the unresolved squeeze "
+               "films." if within and all(within) else "")
     return ("* **The squeeze film under ~dp** (d8_lubrication: d8_long's packings with "
             "grain_lubrication = squeeze, the leading lubrication term the fluid cannot "
             "resolve added under a 1 dp gap; validation/report/lubrication.md): "
-            + "; ".join(parts) + ".")
+            + "; ".join(parts) + "." + verdict)
 
 
 def findings(stats):
