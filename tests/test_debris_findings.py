@@ -36,6 +36,12 @@ def budget(support):
                 archimedes_submerged=arch, submerged_share=1.0)
 
 
+@pytest.fixture(autouse=True)
+def no_matrix_resolution_run(monkeypatch):
+    """The findings read the archive's refined matrix run only where a test gives one."""
+    monkeypatch.setattr(debris, "_matrix_resolution_runs", lambda: [])
+
+
 @pytest.fixture
 def pure_and_laden(tmp_path):
     """The pure matrix and the phi = 0.2 surge as the archive has them (Fr 1.88, 0.30; the
@@ -114,3 +120,25 @@ def test_submerged_area_of_a_disk():
     dry = 0.5 * r * r * (half_angle - math.sin(half_angle))
     assert np.allclose(area, [0, 0, math.pi * r * r / 2, math.pi * r * r - dry, math.pi * r * r],
                        rtol=1e-12, atol=1e-15)
+
+
+@pytest.mark.parametrize("fine_speed, verdict", [
+    (2.95, "the matrix is resolved at h0/dp = 20 and what changes with dp is the boulders'"),
+    (2.50, "the matrix's own flow changes with dp as well")])
+def test_the_matrix_refined_is_compared_with_the_mixture_refined(tmp_path, monkeypatch,
+                                                                 pure_and_laden, fine_speed,
+                                                                 verdict):
+    pure, base = pure_and_laden
+    mixtures = {name: surge(tmp_path, name, 0.2, fr, u_f, u, v_b=u_f, budget=budget(1.35),
+                            grain_pressure="solid_pairs", n_depth=n)
+                for name, fr, u_f, u, n in (("sp20", 0.48, 1.64, 1.83, 20),
+                                            ("sp30", 0.37, 1.29, 1.52, 30))}
+    monkeypatch.setattr(debris, "_sensitivity_runs", lambda: mixtures)
+    fine = surge(tmp_path, "p30", 0.0, 1.85, 6.9, fine_speed, n_depth=30)
+    monkeypatch.setattr(debris, "_matrix_resolution_runs", lambda: [fine])
+    text = debris.findings([pure, base])
+    change = 100 * (fine_speed / 3.0 - 1)
+    assert (f"Refined from h0/dp = 20 to 30, the matrix alone moves at {fine_speed:.2f} m/s "
+            f"mean against 3.00 ({change:+.1f} %)") in text
+    assert "changes the mixture's speed (phi = 0.2, solid_pairs) by -16.9 %" in text  # 1.52/1.83
+    assert verdict in text

@@ -42,6 +42,10 @@ SENSITIVITY = {"friction_0.1": ("friction=0.1",), "friction_0": ("friction=0",),
                "solid_pairs": ("grain_pressure=solid_pairs",),
                # is solid_pairs' sub-dp cushion numerical? the same run with a finer dp
                "solid_pairs_n30": ("grain_pressure=solid_pairs", "n_depth=30")}
+# the matrix alone at the finer dp of solid_pairs_n30: does the refinement slow the matrix
+# too, or only the mixture? (run with --sensitivity, kept out of the sensitivity's table)
+MATRIX_RESOLUTION_DIR = os.path.join(ROOT, "validation", "runs", "debris_resolution", "matrix_n30")
+MATRIX_RESOLUTION = ("phi=0", "n_depth=30")
 
 
 def load():
@@ -246,6 +250,7 @@ def findings(runs):
           f"uniform film (Dressler's critical point); Fr = {p0['froude']:.2f} ± "
           f"{p0['froude_spread']:.2f}, {against_field(p0['froude'], p0['froude_spread'])} "
           f"{field}.")
+    out[-1] += _matrix_resolution(p0)
     # with boulders: does U_f follow the boulders rather than a front?
     parts, tracking = [], []
     for s in laden:
@@ -386,7 +391,8 @@ def _lifted_text(lifted, pure, records):
 def _cushion_resolution(lifted, records):
     """The cushion of the solid_pairs runs that differ only in resolution: its median in dp
     and in metres at each, and whether it scales with dp (numerical) or keeps its size."""
-    runs = sorted(((s["params"]["n_depth"], s["build"]["dp"], records[s["dir"]]["bed_gap_dp"])
+    runs = sorted(((s["params"]["n_depth"], s["params"]["h0"] / s["params"]["n_depth"],
+                    records[s["dir"]]["bed_gap_dp"])
                    for _, s, _ in lifted if grain_pressure(s["params"]) == "solid_pairs"
                    and records[s["dir"]].get("bed_gap_dp")
                    and _sensitivity_label(s).split(" and h0/dp")[0]
@@ -403,6 +409,35 @@ def _cushion_resolution(lifted, records):
     return (f" Refined from h0/dp = {n_lo} to {n_hi} (solid_pairs both), the boulders' median "
             f"gap goes from {g_lo[1]:.2f} to {g_hi[1]:.2f} dp ({100 * in_dp:+.0f} %), i.e. "
             f"from {100 * m_lo:.1f} to {100 * m_hi:.1f} cm ({100 * in_m:+.0f} %): {verdict}.")
+
+
+def _matrix_resolution_runs():
+    return completed_runs(MATRIX_RESOLUTION_DIR)
+
+
+def _matrix_resolution(p0):
+    """The matrix alone refined (MATRIX_RESOLUTION) against `p0`, the report's pure matrix:
+    its mean velocity, U_f and Fr at both, beside the change of the solid_pairs mixture."""
+    fine = _matrix_resolution_runs()
+    if not fine:
+        return ""
+    f = fine[0]
+    change = f["mean_velocity"] / p0["mean_velocity"] - 1.0
+    mix = sorted((s for s in _sensitivity_runs().values()
+                  if grain_pressure(s["params"]) == "solid_pairs"),
+                 key=lambda s: s["params"]["n_depth"])
+    text = (f" Refined from h0/dp = {p0['params']['n_depth']:g} to {f['params']['n_depth']:g}, "
+            f"the matrix alone moves at {f['mean_velocity']:.2f} m/s mean against "
+            f"{p0['mean_velocity']:.2f} ({100 * change:+.1f} %), its pattern at U_f = "
+            f"{f['front_velocity']:.2f} m/s, Fr = {f['froude']:.2f} ± {f['froude_spread']:.2f}")
+    if len(mix) >= 2 and mix[0]["params"]["n_depth"] != mix[-1]["params"]["n_depth"]:
+        m_change = mix[-1]["mean_velocity"] / mix[0]["mean_velocity"] - 1.0
+        text += (f"; the same refinement changes the mixture's speed (phi = {SENSITIVITY_PHI:g}, "
+                 f"solid_pairs) by {100 * m_change:+.1f} %: "
+                 + ("the matrix is resolved at h0/dp = 20 and what changes with dp is the "
+                    "boulders' coupling" if abs(change) < 0.25 * abs(m_change) else
+                    "the matrix's own flow changes with dp as well"))
+    return text + "."
 
 
 def _span_pct(values):
@@ -498,6 +533,8 @@ def main():
                 restore_runs(os.path.join(SENSITIVITY_DIR, name))
                 sweep(CASE, [f"phi={SENSITIVITY_PHI}", *sets],
                       os.path.join(SENSITIVITY_DIR, name), workers=args.workers)
+            restore_runs(MATRIX_RESOLUTION_DIR)
+            sweep(CASE, list(MATRIX_RESOLUTION), MATRIX_RESOLUTION_DIR, workers=args.workers)
     runs = load()
     refuse_to_drop("debris", {f"phi={s['params']['phi']}": s for s in runs}, args.allow_lost,
                    "python validation/debris.py --phi PHI")

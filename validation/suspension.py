@@ -53,10 +53,10 @@ LEVELS = {
                   "pure": "d16"},
     # d8 run four times longer (strain ~2-5 instead of ~0.6-1.4): the short runs are
     # transient at phi >= 0.3 (the sheared microstructure has not formed). Pure fluid: d8's.
-    # at phi = 0.4 two more seeds (the target's closest call: its margin was within one
-    # standard error of the mean over three)
+    # at phi = 0.4 six more seeds (the target's closest call: over three, and again over
+    # five, its margin was within one standard error of the mean)
     "d8_long": {"n_diameter": 8, "phi": (0.1, 0.2, 0.3, 0.4), "seed": (1, 2, 3),
-                "set": ("t_visc=4",), "pure": "d8", "more_seeds": {0.4: (4, 5)}},
+                "set": ("t_visc=4",), "pure": "d8", "more_seeds": {0.4: (4, 5, 6, 7, 8, 9)}},
     # d8_long's seed-1 packings with the gap pressure model: the disks' particles exchange
     # pressure across gaps under 2h (grain_pressure = solid_pairs)
     "d8_solid_pairs": {"n_diameter": 8, "phi": (0.2, 0.4), "seed": (1,),
