@@ -388,15 +388,20 @@ def _lifted_text(lifted, pure, records):
     return text
 
 
+def _solid_pairs_at_some_dp(s):
+    """Whether run `s` is the baseline with grain_pressure = solid_pairs and at most its
+    resolution changed: the runs a refinement of the cushion compares."""
+    return (grain_pressure(s["params"]) == "solid_pairs"
+            and _sensitivity_label(s).split(" and h0/dp")[0] == "grain_pressure = solid_pairs")
+
+
 def _cushion_resolution(lifted, records):
     """The cushion of the solid_pairs runs that differ only in resolution: its median in dp
     and in metres at each, and whether it scales with dp (numerical) or keeps its size."""
     runs = sorted(((s["params"]["n_depth"], s["params"]["h0"] / s["params"]["n_depth"],
                     records[s["dir"]]["bed_gap_dp"])
-                   for _, s, _ in lifted if grain_pressure(s["params"]) == "solid_pairs"
-                   and records[s["dir"]].get("bed_gap_dp")
-                   and _sensitivity_label(s).split(" and h0/dp")[0]
-                   == "grain_pressure = solid_pairs"), key=lambda r: r[0])
+                   for _, s, _ in lifted if _solid_pairs_at_some_dp(s)
+                   and records[s["dir"]].get("bed_gap_dp")), key=lambda r: r[0])
     if len(runs) < 2:
         return ""
     (n_lo, dp_lo, g_lo), (n_hi, dp_hi, g_hi) = runs[0], runs[-1]
@@ -423,8 +428,7 @@ def _matrix_resolution(p0):
         return ""
     f = fine[0]
     change = f["mean_velocity"] / p0["mean_velocity"] - 1.0
-    mix = sorted((s for s in _sensitivity_runs().values()
-                  if grain_pressure(s["params"]) == "solid_pairs"),
+    mix = sorted(filter(_solid_pairs_at_some_dp, _sensitivity_runs().values()),
                  key=lambda s: s["params"]["n_depth"])
     text = (f" Refined from h0/dp = {p0['params']['n_depth']:g} to {f['params']['n_depth']:g}, "
             f"the matrix alone moves at {f['mean_velocity']:.2f} m/s mean against "
@@ -434,8 +438,8 @@ def _matrix_resolution(p0):
         m_change = mix[-1]["mean_velocity"] / mix[0]["mean_velocity"] - 1.0
         text += (f"; the same refinement changes the mixture's speed (phi = {SENSITIVITY_PHI:g}, "
                  f"solid_pairs) by {100 * m_change:+.1f} %: "
-                 + ("the matrix is resolved at h0/dp = 20 and what changes with dp is the "
-                    "boulders' coupling" if abs(change) < 0.25 * abs(m_change) else
+                 + (f"the matrix is resolved at h0/dp = {p0['params']['n_depth']:g} and what "
+                    "changes with dp is the boulders' coupling" if abs(change) < 0.25 * abs(m_change) else
                     "the matrix's own flow changes with dp as well"))
     return text + "."
 

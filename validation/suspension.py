@@ -248,6 +248,17 @@ def _seed_values(stats, level, phi, key="mu_r"):
                      if round(r["params"]["phi"], 6) == phi], float)
 
 
+def _seed_sem(values):
+    """The standard error of the mean over seeds (nan with one seed)."""
+    return float(np.std(values, ddof=1) / math.sqrt(len(values))) if len(values) > 1 else math.nan
+
+
+def _seed_spread(stats, level, phi):
+    """The level's std of mu_r over seeds at phi over their mean (nan with one seed)."""
+    v = _seed_values(stats, level, phi)
+    return float(v.std() / v.mean()) if len(v) > 1 else math.nan
+
+
 def _miss_margin(row, sem):
     """' (X points past the bound, ...)' of a fraction whose mean misses the 10 % target,
     with the mean's standard error where it has one."""
@@ -269,9 +280,8 @@ def _steady_bullet(stats, long_rows):
     rows = [long_rows[phi] for phi in wanted if phi in long_rows]
     if not rows:
         return None
-    sem = {phi: (float(np.std(v, ddof=1) / math.sqrt(len(v))) if len(v) > 1 else float("nan"))
-           for phi in wanted if phi in long_rows
-           for v in [_seed_values(stats, "d8_long", phi)]}
+    sem = {phi: _seed_sem(_seed_values(stats, "d8_long", phi))
+           for phi in wanted if phi in long_rows}
     drift = max(r["window_drift_rel"] for r in rows)
     seed_std = {phi: long_rows[phi]["mu_r_seed_std"] / long_rows[phi]["mu_r"]
                 for phi in wanted if phi in long_rows}
@@ -468,8 +478,7 @@ def _gap_pressure_bullet(stats):
         if run is None or base is None:
             continue
         change = run["mu_r"] / base["mu_r"] - 1.0
-        spread = _seed_values(stats, "d8_long", phi)
-        spread_rel = spread.std() / spread.mean() if len(spread) > 1 else float("nan")
+        spread_rel = _seed_spread(stats, "d8_long", phi)
         parts.append(
             f"phi = {phi:g}: mu_r {run['mu_r']:.3f} against {base['mu_r']:.3f} "
             f"({_pct(change)}; {_pct(row['kd_rel_error'])} from KD, "
@@ -509,13 +518,12 @@ def _lubrication_bullet(stats):
                 f"{_pct(row['kd_rel_error'])} from KD (fluid pairs alone on the same packings "
                 f"{same:.3f}, {_pct(same / row['kd'] - 1.0)})")
         if n > 1:
-            sem = row["mu_r_seed_std"] / math.sqrt(n - 1) / row["kd"]
+            sem = _seed_sem(_seed_values(stats, "d8_lubrication", phi)) / row["kd"]
             text += f", standard error of the mean {100 * sem:.1f} %"
         text += (f"; the change seed by seed {_span(100 * change, '{:+.1f}')} % "
                  f"(mean {_pct(change.mean())})")
-        spread = _seed_values(stats, "d8_long", phi)
-        if len(spread) > 1:
-            rel = spread.std() / spread.mean()
+        rel = _seed_spread(stats, "d8_long", phi)
+        if math.isfinite(rel):
             within.append(abs(change.mean()) <= rel and change.mean() <= rel / 2)
             text += ((", within" if abs(change.mean()) <= rel else ", beyond")
                      + f" d8_long's seed spread ({100 * rel:.1f} %)")
