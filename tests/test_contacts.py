@@ -14,7 +14,7 @@ from sphdem.bodies.materials import Material, contact_time, damping_for, pair_pr
 from sphdem.bodies.shapes import Disk, Sphere
 from sphdem.build import build
 from sphdem.geometry import Box, Plane, Tank
-from sphdem.scene import Scene
+from sphdem.scene import Fluid, Scene
 from sphdem.stepper import Stepper
 
 G = 9.81
@@ -239,26 +239,30 @@ def test_dry_gas_conserves_momentum_and_finds_every_pair():
 ROLLING_ROCK = Material("rolling_rock", 1.0e8, 0.35, 2700.0, 0.45, 0.35, 0.1)
 
 
-def _bouncing_tank(t_end, material=SOFT, rolling="none"):
-    s = Scene(dim=2, dp=0.01, gravity=(0, 0, -G))
+def _bouncing_tank(t_end, material=SOFT, rolling="none", lubrication="none"):
+    # the films' viscosity is the fluid's, though this tank holds no fluid particles
+    fluid = Fluid(nu=1e-2) if lubrication != "none" else None
+    s = Scene(dim=2, dp=0.01, gravity=(0, 0, -G), fluid=fluid)
     s.add_wall(Tank((0, 0, 0), (0.5, 0, 0.5)), name="tank", material=material)
     for k in range(4):
         s.add_grain(Disk(0.05), material=material,
                     position=(0.08 + 0.11 * k, 0, 0.06 + 0.04 * k),
                     velocity=(0.3 * (-1) ** k, 0, 0), name=f"g{k}")
     s.rolling_resistance = rolling
+    s.grain_lubrication = lubrication
     s.t_end, s.output_interval = t_end, 0.05
     return s
 
 
-@pytest.mark.parametrize("variant", ["plain", "old_history", "rolling_spring"])
+@pytest.mark.parametrize("variant", ["plain", "old_history", "rolling_spring", "squeeze"])
 def test_restart_continues_bit_for_bit(tmp_path, variant):
     """Disks bouncing in a tank under gravity: a run restarted from its checkpoint ends
     in exactly the state of an uninterrupted one, contact histories included; also from
     a checkpoint in the older format whose contacts carry only the tangential spring (3
     history columns: the restart pads the rolling spring), and with elastic-plastic
     rolling resistance, whose springs (grain-grain and grain-wall) are live at the
-    checkpoint."""
+    checkpoint; and with squeeze films, which the restart must switch on again (the
+    lubricated run ends elsewhere than the dry one)."""
     import h5py
     from sphdem.run import Simulation
     old_history = variant == "old_history"
@@ -266,6 +270,8 @@ def test_restart_continues_bit_for_bit(tmp_path, variant):
     def scene(t_end):
         if variant == "rolling_spring":
             return _bouncing_tank(t_end, ROLLING_ROCK, "elastic_plastic")
+        if variant == "squeeze":
+            return _bouncing_tank(t_end, lubrication="squeeze")
         return _bouncing_tank(t_end)
 
     # the rolling variant stops once a grain-grain spring is live (t = 0.4 s)
@@ -294,7 +300,14 @@ def test_restart_continues_bit_for_bit(tmp_path, variant):
     assert a.keys() == b.keys()
     for k in a:
         assert np.array_equal(a[k], b[k]), k
-    assert a["contact_count"].sum() > 0
+    if variant != "squeeze":      # the films keep these grains apart at the end
+        assert a["contact_count"].sum() > 0
+    else:
+        dry = Simulation(_bouncing_tank(2 * t_half), out=str(tmp_path / "dry"),
+                         progress=False, write_vtk=False)
+        dry.run()
+        moved = np.abs(dry.stepper.state.bodies["centre"] - b["centre"]).max()
+        assert moved > 0.1 * 0.01, f"the films moved the grains by only {moved:.1e} m (dp = 0.01)"
 
 
 def _static_contact(scene):
