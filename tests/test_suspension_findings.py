@@ -120,3 +120,27 @@ def test_the_gap_pressure_change_is_called_against_the_seed_spread():
                         {"by_phi": {0.2: row(0.2, 1.52, -0.03, seeds=1)}})
     text = suspension.findings(stats)
     assert "d8_long has one seed: no spread to judge by" in text and "nan" not in text
+
+
+def test_the_long_refinement_is_called_against_the_seed_spread_and_the_target():
+    # d8_long at phi = 0.4 (error -6 %): seeds 2.82 x (0.97, 1, 1.03), spread 2.45 %,
+    # seed 1 = 2.7354, KD = 3.0
+    stats = scene(-0.06)
+    assert "Resolution at the long protocol" not in suspension.findings(stats)
+    for change, verdict in ((0.20, "beyond"), (0.01, "within")):
+        mu16 = 2.7354 * (1 + change)
+        r16 = dict(run(0.4, 1, mu16, gaps=0.2, kd_err=mu16 / 3.0 - 1, t_visc=4.0),
+                   window_drift_rel=0.012)
+        stats["d16"] = ({"runs": [r16], "pure": None}, {"by_phi": {0.4: row(0.4, mu16, 0.0)}})
+        text = suspension.findings(stats).split("Resolution at the long protocol")[1]
+        assert (f"phi = 0.4: mu_r {mu16:.3f} at 16 dp ({100 * (mu16 / 3 - 1):+.1f} % from KD) "
+                f"against 2.735 at 8 dp (-6.0 %), {100 * change:+.1f} % from 8 to 16 dp, "
+                f"{verdict} d8_long's seed spread (± 2.4 %)") in text
+        assert "near gaps under 2h 0.20 against 0.40" in text
+        assert "drifts by 1.2 % between the halves" in text
+        scaled = 2.82 * (1 + change)
+        assert (f"mean 2.820 would become {scaled:.3f}, {100 * (scaled / 3 - 1):+.1f} % from KD, "
+                + ("beyond" if change > 0.1 else "within") + " the target's 10 %") in text
+        assert "phi = 0.2 at 16 dp has not completed yet" in text
+        assert ("are not resolved there" in text) == (verdict == "beyond")
+        assert ("does not explain" in text) == (verdict == "within")

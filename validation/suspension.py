@@ -438,6 +438,64 @@ def _resolution_bullet(stats, d8, have_long):
     return text
 
 
+def _long_resolution_bullet(stats):
+    """d16 (16 dp, t_visc = 4) against d8_long's seed 1 on the same packing scaled: the
+    refinement's change against d8_long's seed spread, and what it would make of d8_long's
+    mean against the target if every packing moved as seed 1 does."""
+    fine = _level_runs(stats, "d16")
+    long_rows = _level_rows(stats, "d8_long")
+    wanted = [round(phi, 6) for phi in LEVELS["d16"]["phi"]]
+    parts, verdicts = [], []
+    for r16 in sorted(fine, key=lambda r: r["params"]["phi"]):
+        phi = round(r16["params"]["phi"], 6)
+        r8 = _seed1(stats, "d8_long", phi)
+        if r8 is None:
+            continue
+        change = r16["mu_r"] / r8["mu_r"] - 1.0
+        text = (f"phi = {phi:g}: mu_r {r16['mu_r']:.3f} at 16 dp ({_pct(r16['kd_rel_error'])} "
+                f"from KD) against {r8['mu_r']:.3f} at 8 dp ({_pct(r8['kd_rel_error'])}), "
+                f"{_pct(change)} from 8 to 16 dp")
+        spread = _seed_spread(stats, "d8_long", phi)
+        if math.isfinite(spread):
+            beyond = abs(change) > spread
+            text += (f", {'beyond' if beyond else 'within'} d8_long's seed spread "
+                     f"(± {100 * spread:.1f} %)")
+            verdicts.append((phi, beyond, change))
+        if r16.get("unresolved_gap_fraction") is not None and r8.get("unresolved_gap_fraction"):
+            text += (f"; near gaps under 2h {r16['unresolved_gap_fraction']:.2f} against "
+                     f"{r8['unresolved_gap_fraction']:.2f}")
+        if r16.get("window_drift_rel") is not None:
+            text += (f"; the 16 dp run's mean velocity drifts by "
+                     f"{100 * r16['window_drift_rel']:.1f} % between the halves of its window")
+        row = long_rows.get(phi)
+        if row is not None and row["seeds"] > 1:
+            scaled = row["mu_r"] * (1.0 + change)
+            err = scaled / row["kd"] - 1.0
+            text += (f". Were every packing to move as seed 1 does, d8_long's {row['seeds']}-seed "
+                     f"mean {row['mu_r']:.3f} would become {scaled:.3f}, {_pct(err)} from KD, "
+                     + ("within" if abs(err) <= 0.10 else "beyond")
+                     + " the target's 10 % (an estimate from one packing, not a measurement)")
+        parts.append(text)
+    if not parts:
+        return None
+    missing = [phi for phi in wanted if phi not in {round(r["params"]["phi"], 6) for r in fine}]
+    text = ("* **Resolution at the long protocol** (d16: D = 16 dp, t_visc = 4, seed 1, "
+            "d8_long's seed-1 packing scaled; `--levels d16`): " + "; ".join(parts) + ".")
+    moved = [(phi, c) for phi, beyond, c in verdicts if beyond]
+    if moved:
+        text += (" The refinement moves mu_r beyond the packings' scatter at phi = "
+                 + ", ".join(f"{phi:g}" for phi, _ in moved)
+                 + ": the 8 dp runs are not resolved there, and their distance from KD "
+                 "is in part the resolution's.")
+    elif verdicts:
+        text += (" The refinement stays within the packings' scatter: resolution does not "
+                 "explain the 8 dp runs' distance from KD.")
+    if missing:
+        text += (" phi = " + ", ".join(f"{phi:g}" for phi in missing)
+                 + " at 16 dp has not completed yet.")
+    return text
+
+
 def _channel_bullet(d8, long_rows):
     rows = list(d8.values())
     under = [1.0 - r["kd_confined"] / r["kd"] for r in rows]
@@ -553,6 +611,7 @@ def findings(stats):
     bullets = [_steady_bullet(stats, long_rows) if long_rows else None,
                _strain_bullet(stats, d8) if long_rows else None,
                _resolution_bullet(stats, d8, bool(long_rows)),
+               _long_resolution_bullet(stats),
                _channel_bullet(d8, long_rows), _gap_pressure_bullet(stats),
                _lubrication_bullet(stats)]
     beyond = [r for phi, r in d8.items() if r["phi_placed"] > FIT_UP_TO + 0.01
