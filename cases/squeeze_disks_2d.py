@@ -88,9 +88,16 @@ def build(p):
             s.add_grain(shapes.Disk(a), density=RHO0,
                         position=(0.5 * L + sign * (a + 0.5 * gap0), 0, 0.5 * L),
                         velocity=(-sign * p["V"], 0, 0), motion="prescribed", name=name)
-    h = s.h
-    room = math.ceil(2.0 * h / dp) * dp + 2.0 * h
-    s.domain = ((-room, 0.0, -room), (L + room, 0.0, L + room))
+    return close_box_run(s, p, (dp, a, L, nu, T))
+
+
+def close_box_run(s, p, geom):
+    """The domain around the closed box (2h of room for its walls' particles), the scales
+    c0 is chosen from, and the run's length and sampling."""
+    dp, a, L, nu, T = geom
+    room = math.ceil(2.0 * s.h / dp) * dp + 2.0 * s.h
+    across = (-room, L + room) if s.dim == 3 else (0.0, 0.0)
+    s.domain = ((-room, across[0], -room), (L + room, across[1], L + room))
     s.velocity_scale = 2.0 * p["V"]
     s.length_scale = a
     s.t_end = T
@@ -100,29 +107,36 @@ def build(p):
 
 
 def evaluate(run):
+    return squeeze_summary(run, geometry(run.case_params), lubrication_force, 1.5,
+                           "leading squeeze-film term of two cylinders, 3 sqrt(2) pi mu "
+                           "a*^1.5 g^-1.5 (2V), a* = a/2")
+
+
+def squeeze_summary(run, geom, law, exponent, reference):
+    """summary.json of a squeeze run (this case's or its 3D twin's): the right grain's
+    force from the fluid against `law`(gap, a*, mu, v), which grows as gap^-exponent."""
     p = run.case_params
-    dp, a, L, nu, T = geometry(p)
+    dp, a, L, nu, T = geom
     mu = RHO0 * nu
     astar, v = pair(p, a)
     g = run.grains["right"]
     t = g["time"]
     gap = p["gap_start_dp"] * dp - v * t
-    force = g["force"][:, 0]          # the fluid pushes the right disk to +x
+    force = g["force"][:, 0]          # the fluid pushes the right grain to +x
     # leave out the start-up transient (the fluid set in motion over ~a^2 / nu)
     settled = t > min(0.05 * T, 0.5 * a * a / nu)
     gap, force, t = gap[settled], force[settled], t[settled]
-    lub = lubrication_force(gap, astar, mu, v)
+    lub = law(gap, astar, mu, v)
     order = np.argsort(gap)
     ratio_at = {f"{x:g}": float(np.interp(x * dp, gap[order], (force / lub)[order]))
                 for x in GAPS_DP if gap.min() <= x * dp <= gap.max()}
     smallest = gap < gap.min() + 0.25 * dp
     f_sat = float(force[smallest].mean())
-    # F_lub(g_s) = f_sat
-    g_sat = (float(lubrication_force(1.0, astar, mu, v)) / f_sat) ** (2 / 3)
+    # law(g_s) = f_sat
+    g_sat = (float(law(1.0, astar, mu, v)) / f_sat) ** (1.0 / exponent)
     rho = run.stepper.state.arrays["rho"][run.stepper.state.arrays["kind"] == 0]
     return {
-        "reference": "leading squeeze-film term of two cylinders, 3 sqrt(2) pi mu a*^1.5 "
-                     "g^-1.5 (2V), a* = a/2",
+        "reference": reference,
         "nu": nu, "a": a, "astar": astar, "mu": mu, "t_end": T,
         "gap_dp": (gap / dp).tolist(), "force": force.tolist(), "force_lub": lub.tolist(),
         "ratio_at_gap_dp": ratio_at,
@@ -130,7 +144,6 @@ def evaluate(run):
         "saturation_force_over_mu_v_astar_over_dp": f_sat / (mu * v * astar / dp),
         "saturation_gap_dp": g_sat / dp,
         "smallest_gap_dp": float(gap.min() / dp),
-        "saturation_force_over_lub": float(f_sat / lubrication_force(gap[smallest], astar, mu,
-                                                                      v).mean()),
+        "saturation_force_over_lub": float(f_sat / law(gap[smallest], astar, mu, v).mean()),
         "max_density_rise": float(rho.max() / RHO0 - 1.0),
     }

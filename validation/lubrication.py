@@ -10,10 +10,13 @@
 2. What the correction gives: the SPH force plus the correction at the cutoff the scene
    uses (build.py: lubrication_cutoff) against the lubrication force, on the same runs
    (the correction is a function of the gap and the approach speed, both prescribed).
+3. The same in 3D (cases/squeeze_spheres_3d.py): two spheres, and a sphere and a wall, at
+   a/dp = 4 from a 3 dp gap (~30 min a run on one thread): whether the 2D cutoff holds
+   for the 3D film (6 pi mu a*^2 v / g).
 
 Every run goes to validation/runs/lubrication/<name>/ on one thread; a run whose
 summary.json exists there (or in validation/archive/) is read, not run again.
---quick: the a/dp = 4 runs only.
+--quick: the 2D a/dp = 4 runs only.
 
     python validation/lubrication.py [--quick] [--report-only]
 """
@@ -31,6 +34,7 @@ from common import (ROOT, archive_run, code_version, completed_runs, plt, restor
 
 sys.path.insert(0, os.path.join(ROOT, "cases"))
 from squeeze_disks_2d import lubrication_force  # noqa: E402
+from squeeze_spheres_3d import lubrication_force as lubrication_force_3d  # noqa: E402
 
 from sphdem.build import LUBRICATION_CUTOFF_DP  # noqa: E402
 
@@ -48,6 +52,13 @@ RUNS = {
     "wall_n4": ({"n_radius": 4, "partner": "wall"}, True),
     "wall_n8": ({"n_radius": 8, "partner": "wall"}, False),
 }
+# the 3D twins at a/dp = 4 (a* = 2 and 4 dp, as disk_n4 and wall_n4), from 3 dp (not 4:
+# the run's cost is its length, and the 2D runs cross below the film under 1.3-1.6 dp)
+RUNS_3D = {
+    "sphere_n4": {"n_radius": 4, "gap_start_dp": 3.0},
+    "sphere_wall_n4": {"n_radius": 4, "partner": "wall", "gap_start_dp": 3.0},
+}
+CASE_3D = "squeeze_spheres_3d"
 
 
 def drain(model):
@@ -132,7 +143,13 @@ def run_all(quick, report_only):
         if quick and not in_quick:
             continue
         out[name] = resumable_run(RUNS_DIR, name, "squeeze_disks_2d", sets)
+    for name, sets in ({} if quick else RUNS_3D).items():
+        out[name] = resumable_run(RUNS_DIR, name, CASE_3D, sets)
     return out
+
+
+def is_3d(s):
+    return s.get("case") == CASE_3D
 
 
 def corrected(s):
@@ -143,8 +160,9 @@ def corrected(s):
     cut = LUBRICATION_CUTOFF_DP * dp
     v = 2.0 * p["V"] if p.get("partner", "disk") == "disk" else p["V"]
     g = np.maximum(gap, 0.01 * s["astar"])
-    corr = np.where(g < cut, lubrication_force(g, s["astar"], s["mu"], v)
-                    - lubrication_force(cut, s["astar"], s["mu"], v), 0.0)
+    law = lubrication_force_3d if is_3d(s) else lubrication_force
+    corr = np.where(g < cut, law(g, s["astar"], s["mu"], v) - law(cut, s["astar"], s["mu"], v),
+                    0.0)
     return gap, np.array(s["force"]) + corr, cut
 
 
@@ -190,24 +208,59 @@ def _findings(rows):
             f"pair could close it; the contact sub-steps see only the gap).")
 
 
+def _row(name, s):
+    """A run's row of the calibration table (columns as in report's table)."""
+    p = s["params"]
+    dp = p["dp"]
+    gap, total, cut = corrected(s)
+    order = np.argsort(gap)
+    ratio = (total / np.array(s["force_lub"]))[order]
+    at = [float(np.interp(x * dp, gap[order], ratio)) for x in CORRECTED_AT_DP]
+    crossing = _crossing(np.array(s["gap_dp"]), np.array(s["force"]) / np.array(s["force_lub"]))
+    return [name, p.get("partner", "disk"), p["n_radius"], s["astar"] / dp, p["c0"],
+            s["max_density_rise"], s["ratio_at_gap_dp"].get("1", float("nan")),
+            s["ratio_at_gap_dp"].get("2", float("nan")),
+            s["ratio_at_gap_dp"].get("3", float("nan")), crossing,
+            s["saturation_force_over_lub"], s["saturation_gap_dp"], cut / dp, *at,
+            s.get("wall_seconds", float("nan"))]
+
+
+def _findings_3d(rows3, rows2):
+    """The 3D runs against the 2D ones of the same a* (c0 = 0.5): where the fluid's force
+    saturates, and whether the 1 dp cutoff corrects it as well as in 2D."""
+    if not rows3:
+        return ("3D (cases/squeeze_spheres_3d.py): not run yet (`python "
+                "validation/lubrication.py`, ~30 min a run on one thread).")
+    col = {x: 13 + i for i, x in enumerate(CORRECTED_AT_DP)}
+    worst2 = {x: max(abs(r[col[x]] - 1.0) for r in rows2 if r[4] == 0.5) for x in (0.25, 0.5)}
+    parts = []
+    for r in rows3:
+        twin = next((q for q in rows2 if q[1] == r[1] and q[3] == r[3] and q[4] == r[4]), None)
+        parts.append(f"{r[0]} (a* = {r[3]:g} dp): below the film under g_< = {r[9]:.2f} dp, "
+                     f"saturated at g_s = {r[11]:.2f} dp"
+                     + (f" (2D at the same a*: {twin[9]:.2f} and {twin[11]:.2f} dp)" if twin
+                        else "")
+                     + f"; corrected {r[col[0.25]]:.3f} / {r[col[0.5]]:.3f} / {r[col[1.0]]:.3f}"
+                     " of the film at 0.25 / 0.5 / 1 dp")
+    as_good = all(abs(r[col[x]] - 1.0) <= worst2[x] + 1e-9 for r in rows3 for x in worst2)
+    return ("3D (spheres, cases/squeeze_spheres_3d.py, film 6 pi mu a*^2 v / g, box 6 a): "
+            + "; ".join(parts) + ". "
+            + (f"The {LUBRICATION_CUTOFF_DP:g} dp cutoff corrects the 3D film at 0.25 and 0.5 dp "
+               "as well as the 2D runs' worst" if as_good else
+               f"At 0.25 or 0.5 dp the {LUBRICATION_CUTOFF_DP:g} dp cutoff leaves the 3D film "
+               "further from lubrication than the 2D runs' worst")
+            + f" ({100 * worst2[0.25]:.1f} and {100 * worst2[0.5]:.1f} % off).")
+
+
 def report(runs, drains):
-    rows, fit = [], []
+    rows, fit, rows3 = [], [], []
     for name, s in runs.items():
-        p = s["params"]
-        dp = p["dp"]
-        gap, total, cut = corrected(s)
-        order = np.argsort(gap)
-        ratio = (total / np.array(s["force_lub"]))[order]
-        at = [float(np.interp(x * dp, gap[order], ratio)) for x in CORRECTED_AT_DP]
-        crossing = _crossing(np.array(s["gap_dp"]), np.array(s["force"]) / np.array(s["force_lub"]))
-        rows.append([name, p.get("partner", "disk"), p["n_radius"], s["astar"] / dp, p["c0"],
-                     s["max_density_rise"], s["ratio_at_gap_dp"].get("1", float("nan")),
-                     s["ratio_at_gap_dp"].get("2", float("nan")),
-                     s["ratio_at_gap_dp"].get("3", float("nan")), crossing,
-                     s["saturation_force_over_lub"], s["saturation_gap_dp"], cut / dp, *at,
-                     s.get("wall_seconds", float("nan"))])
-        if p["c0"] == 0.5:
-            fit.append((s["astar"] / dp, s["saturation_gap_dp"]))
+        if is_3d(s):
+            rows3.append(_row(name, s))
+            continue
+        rows.append(_row(name, s))
+        if s["params"]["c0"] == 0.5:
+            fit.append((s["astar"] / s["params"]["dp"], s["saturation_gap_dp"]))
     text = ["## Squeeze films under the resolution (grain_lubrication)", "",
             "Two disks (or a disk and a wall) prescribed to approach at Re = 0.02 in a closed "
             "box (cases/squeeze_disks_2d.py); F_sph / F_lub is the fluid's force over the "
@@ -223,21 +276,28 @@ def report(runs, drains):
                    "F_sph/F_lub @1dp", "@2dp", "@3dp", "g_</dp", "F_sat/F_lub", "g_s/dp",
                    "g_c/dp", "corrected @0.25dp", "@0.5dp", "@0.75dp", "@1dp", "wall s"],
                   rows), ""]
+    if rows3:
+        text += ["3D:", "", table(["run", "partner", "a/dp", "a*/dp", "c0 (m/s)",
+                                    "max rho/rho0 - 1", "F_sph/F_lub @1dp", "@2dp", "@3dp",
+                                    "g_</dp", "F_sat/F_lub", "g_s/dp", "g_c/dp",
+                                    "corrected @0.25dp", "@0.5dp", "@0.75dp", "@1dp",
+                                    "wall s"], rows3), ""]
     if len(fit) >= 2:
         x, y = np.log([f[0] for f in fit]), np.log([f[1] for f in fit])
         slope, icpt = np.polyfit(x, y, 1)
         text += [f"Fit over the c0 = 0.5 runs: g_s / dp = {math.exp(icpt):.3f} (a*/dp)^"
                  f"{slope:.3f}: g_s depends weakly on a*, so the cutoff is a fixed "
                  f"g_c = {LUBRICATION_CUTOFF_DP:g} dp (build.LUBRICATION_CUTOFF_DP).", ""]
-    text += [_findings(rows), "", drain_text(drains), ""]
-    write_section("lubrication", "\n".join(text), {"runs": rows, "fit": fit})
+    text += [_findings(rows), "", _findings_3d(rows3, rows), "", drain_text(drains), ""]
+    write_section("lubrication", "\n".join(text), {"runs": rows, "runs_3d": rows3, "fit": fit})
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
     for name, s in runs.items():
         gap_dp = np.array(s["gap_dp"])
         gap, total, cut = corrected(s)
         lub = np.array(s["force_lub"])
-        line, = axes[0].loglog(gap_dp, np.array(s["force"]) / lub, label=name)
-        axes[1].loglog(gap_dp, total / lub, color=line.get_color(), label=name)
+        style = "--" if is_3d(s) else "-"
+        line, = axes[0].loglog(gap_dp, np.array(s["force"]) / lub, style, label=name)
+        axes[1].loglog(gap_dp, total / lub, style, color=line.get_color(), label=name)
     for a in axes:
         a.axhline(1.0, color="k", lw=0.8)
         a.set_xlabel("gap / dp")
