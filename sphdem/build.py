@@ -34,10 +34,11 @@ NODES_ACROSS = {2: 40, 3: 16}
 LOCKED_INERTIA = 1e30    # the rotational inertia factor of a grain with rotation='locked'
 # with contacts, grains may start overlapping walls and each other by this many dp
 OVERLAP_TOLERANCE = 0.1
-# the gap below which the SPH squeeze force stops growing: lubrication's force equals the
-# saturated SPH one at 0.93-1.20 dp for a* = 2-8 dp, disk pairs and disk-wall, c0 = 0.5 m/s
-# (0.93-1.50 dp over c0 = 0.1-2 at a* = 2 dp): validation/lubrication.py
-LUBRICATION_CUTOFF_DP = 1.0
+# the gap below which the SPH squeeze force stops growing, by dimension: lubrication's force
+# equals the saturated SPH one at 0.93-1.38 dp for a* = 2-8 dp, disk pairs and disk-wall,
+# c0 = 0.5 m/s (0.93-1.50 dp over c0 = 0.1-2 at a* = 2 dp), and at 0.50 dp for two spheres
+# of a* = 2 dp, whose 1/g film the fluid holds closer (validation/lubrication.py)
+LUBRICATION_CUTOFF_DP = {2: 1.0, 3: 0.5}
 
 
 def _periodic_columns(scene):
@@ -601,12 +602,12 @@ def _lubrication(scene, items):
     correction's geometry is the disks' and spheres' (a level-set grain has no a*)."""
     if scene.grain_lubrication == "none":
         return None
-    cutoff = (LUBRICATION_CUTOFF_DP * scene.dp if scene.lubrication_cutoff is None
+    cutoff = (LUBRICATION_CUTOFF_DP[scene.dim] * scene.dp if scene.lubrication_cutoff is None
               else scene.lubrication_cutoff)
     if not (isinstance(cutoff, (int, float)) and cutoff > 0):
         raise SceneError(f"lubrication_cutoff={scene.lubrication_cutoff!r}: the gap (m) "
                          f"below which the squeeze correction acts must be > 0 (None: "
-                         f"{LUBRICATION_CUTOFF_DP:g} dp)")
+                         f"{LUBRICATION_CUTOFF_DP[scene.dim]:g} dp in {scene.dim}D)")
     if not (isinstance(scene.lubrication_min_gap, (int, float))
             and 0 < scene.lubrication_min_gap < 1):
         raise SceneError(f"lubrication_min_gap={scene.lubrication_min_gap!r}: the smallest "

@@ -186,7 +186,7 @@ class Scene:
         # 'solid_pairs' (models.REGISTRY)
         self.grain_pressure = models.DEFAULTS["grain_pressure"]
         # the squeeze film an unresolved gap misses: 'none' or 'squeeze' (models.REGISTRY),
-        # within lubrication_cutoff (m; None: LUBRICATION_CUTOFF_DP dp) of a grain or wall,
+        # within lubrication_cutoff (m; None: build.LUBRICATION_CUTOFF_DP dp) of a grain or wall,
         # the gap clipped at lubrication_min_gap times the pair's reduced radius
         self.grain_lubrication = models.DEFAULTS["grain_lubrication"]
         self.lubrication_cutoff = None

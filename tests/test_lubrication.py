@@ -187,3 +187,27 @@ def test_a_heavy_disk_drains_the_film_under_it_as_lubrication_says():
     assert thin.sum() > 10
     assert np.abs(g["vel"][thin, 2] / lubrication[thin] - 1.0).max() < 0.06
     assert 0.1 * dp < gap[-1] < 0.2 * dp
+
+
+@pytest.mark.parametrize("dim,cutoff_dp", [(2, 1.0), (3, 0.5)])
+def test_the_default_cutoff_is_where_the_fluid_saturates_in_its_dimension(dim, cutoff_dp):
+    """With lubrication_cutoff = None the correction starts at the gap under which the SPH
+    squeeze force saturates (validation/report/lubrication.md: g_s = 0.93-1.38 dp for
+    disks, 0.50 dp for two spheres), so a 3D film is not corrected where the fluid still
+    holds it: a sphere pair 0.75 dp apart feels no correction, at 0.4 dp the formula's."""
+    Ball = shapes.Disk if dim == 2 else shapes.Sphere
+    formula = squeeze_2d if dim == 2 else squeeze_3d
+    dp = 0.01
+    s = _dry(dim)
+    s.lubrication_cutoff = None
+    for k, gap_dp in enumerate((0.75, 0.4)):
+        x = 0.3 * k
+        s.add_grain(Ball(0.04), density=2000.0, position=(x, 0, 0.3), velocity=(0.01, 0, 0),
+                    name=f"l{k}")
+        s.add_grain(Ball(0.04), density=2000.0, position=(x + 0.08 + gap_dp * dp, 0, 0.3),
+                    velocity=(-0.01, 0, 0), name=f"r{k}")
+    f, _, _, info = _contact_forces(s)
+    assert info["contact"]["lubrication"]["cutoff"] == pytest.approx(cutoff_dp * dp)
+    expected = formula(0.0075, 0.02, cutoff_dp * dp) * 0.02 if cutoff_dp > 0.75 else 0.0
+    assert f["r0"][0] == pytest.approx(expected, rel=1e-12, abs=1e-15)
+    assert f["r1"][0] == pytest.approx(formula(0.004, 0.02, cutoff_dp * dp) * 0.02, rel=1e-12)

@@ -157,7 +157,7 @@ def corrected(s):
     p = s["params"]
     dp = p["dp"]
     gap = np.array(s["gap_dp"]) * dp
-    cut = LUBRICATION_CUTOFF_DP * dp
+    cut = LUBRICATION_CUTOFF_DP[3 if is_3d(s) else 2] * dp
     v = 2.0 * p["V"] if p.get("partner", "disk") == "disk" else p["V"]
     g = np.maximum(gap, 0.01 * s["astar"])
     law = lubrication_force_3d if is_3d(s) else lubrication_force
@@ -200,7 +200,7 @@ def _findings(rows):
             f"g_< = {lo(9):.2f}-{hi(9):.2f} dp (c0 = 0.5; larger for larger a*) and "
             f"saturates under ~1 dp: at the smallest gaps it is {lo(10):.3f}-{hi(10):.3f} of "
             f"the film's force, i.e. the film's force at g_s = {lo(11):.2f}-{hi(11):.2f} dp. "
-            + _c0_reading(rows) + f" With the correction under g_c = {LUBRICATION_CUTOFF_DP:g} dp the force "
+            + _c0_reading(rows) + f" With the correction under g_c = {LUBRICATION_CUTOFF_DP[2]:g} dp the force "
             f"is {lo(col[0.25]):.3f}-{hi(col[0.25]):.3f} of the film's at 0.25 dp and "
             f"{lo(col[0.5]):.3f}-{hi(col[0.5]):.3f} at 0.5 dp, but {lo(col[1.0]):.2f}-"
             f"{hi(col[1.0]):.2f} at the cutoff: between g_c and g_< the SPH part is short of "
@@ -217,7 +217,10 @@ def _row(name, s):
     ratio = (total / np.array(s["force_lub"]))[order]
     at = [float(np.interp(x * dp, gap[order], ratio)) for x in CORRECTED_AT_DP]
     crossing = _crossing(np.array(s["gap_dp"]), np.array(s["force"]) / np.array(s["force_lub"]))
-    return [name, p.get("partner", "disk"), p["n_radius"], s["astar"] / dp, p["c0"],
+    partner = p.get("partner", "disk")
+    if is_3d(s) and partner == "disk":
+        partner = "sphere"
+    return [name, partner, p["n_radius"], s["astar"] / dp, p["c0"],
             s["max_density_rise"], s["ratio_at_gap_dp"].get("1", float("nan")),
             s["ratio_at_gap_dp"].get("2", float("nan")),
             s["ratio_at_gap_dp"].get("3", float("nan")), crossing,
@@ -227,29 +230,42 @@ def _row(name, s):
 
 def _findings_3d(rows3, rows2):
     """The 3D runs against the 2D ones of the same a* (c0 = 0.5): where the fluid's force
-    saturates, and whether the 1 dp cutoff corrects it as well as in 2D."""
+    saturates, and how the 3D cutoff corrects it next to the 2D one's worst."""
     if not rows3:
         return ("3D (cases/squeeze_spheres_3d.py): not run yet (`python "
                 "validation/lubrication.py`, ~30 min a run on one thread).")
     col = {x: 13 + i for i, x in enumerate(CORRECTED_AT_DP)}
     worst2 = {x: max(abs(r[col[x]] - 1.0) for r in rows2 if r[4] == 0.5) for x in (0.25, 0.5)}
+    cut3, cut2 = LUBRICATION_CUTOFF_DP[3], LUBRICATION_CUTOFF_DP[2]
     parts = []
     for r in rows3:
-        twin = next((q for q in rows2 if q[1] == r[1] and q[3] == r[3] and q[4] == r[4]), None)
+        twin = next((q for q in rows2 if (q[1] == "wall") == (r[1] == "wall") and q[3] == r[3]
+                     and q[4] == r[4]), None)
+        # what the 2D cutoff would add at 0.25 and 0.5 dp on top of the 3D one: the 1/g
+        # film's F(g) (1/g3 - 1/g2) g over F(g)
+        extra = {x: x * (1.0 / cut3 - 1.0 / cut2) for x in (0.25, 0.5)}
         parts.append(f"{r[0]} (a* = {r[3]:g} dp): below the film under g_< = {r[9]:.2f} dp, "
                      f"saturated at g_s = {r[11]:.2f} dp"
                      + (f" (2D at the same a*: {twin[9]:.2f} and {twin[11]:.2f} dp)" if twin
                         else "")
-                     + f"; corrected {r[col[0.25]]:.3f} / {r[col[0.5]]:.3f} / {r[col[1.0]]:.3f}"
-                     " of the film at 0.25 / 0.5 / 1 dp")
+                     + f"; F_sph / F_lub {r[6]:.2f} at 1 dp and {r[7]:.2f} at 2 dp; corrected "
+                     f"under g_c = {cut3:g} dp {r[col[0.25]]:.3f} / {r[col[0.5]]:.3f} of the "
+                     f"film at 0.25 / 0.5 dp (the 2D cutoff, {cut2:g} dp, would give "
+                     f"{r[col[0.25]] + extra[0.25]:.3f} / {r[col[0.5]] + extra[0.5]:.3f})")
     as_good = all(abs(r[col[x]] - 1.0) <= worst2[x] + 1e-9 for r in rows3 for x in worst2)
     return ("3D (spheres, cases/squeeze_spheres_3d.py, film 6 pi mu a*^2 v / g, box 6 a): "
-            + "; ".join(parts) + ". "
-            + (f"The {LUBRICATION_CUTOFF_DP:g} dp cutoff corrects the 3D film at 0.25 and 0.5 dp "
-               "as well as the 2D runs' worst" if as_good else
-               f"At 0.25 or 0.5 dp the {LUBRICATION_CUTOFF_DP:g} dp cutoff leaves the 3D film "
-               "further from lubrication than the 2D runs' worst")
-            + f" ({100 * worst2[0.25]:.1f} and {100 * worst2[0.5]:.1f} % off).")
+            + "; ".join(parts) + ". The SPH fluid holds the 3D film to smaller gaps than the "
+            "2D one, so the 3D cutoff is set at its own g_s. "
+            "Above g_s the SPH force is above the leading term, which leaves out the film's "
+            "next terms (Jeffrey & Onishi 1984: of relative order (g/a*) log(a*/g)) and the "
+            "spheres' own drag in the box: there it is a lower bound, not the reference. "
+            + (f"Under the {cut3:g} dp cutoff the 3D film at 0.25 and 0.5 dp is as close to "
+               "lubrication as the 2D runs' worst" if as_good else
+               f"Under the {cut3:g} dp cutoff the 3D film at 0.25 or 0.5 dp is further from "
+               "lubrication than the 2D runs' worst")
+            + f" ({100 * worst2[0.25]:.1f} and {100 * worst2[0.5]:.1f} % off). One pair of "
+            "spheres calibrates it; the sphere-wall run (a* = 4 dp, ~1 h on one thread) is "
+            "not made yet.")
 
 
 def report(runs, drains):
@@ -287,7 +303,7 @@ def report(runs, drains):
         slope, icpt = np.polyfit(x, y, 1)
         text += [f"Fit over the c0 = 0.5 runs: g_s / dp = {math.exp(icpt):.3f} (a*/dp)^"
                  f"{slope:.3f}: g_s depends weakly on a*, so the cutoff is a fixed "
-                 f"g_c = {LUBRICATION_CUTOFF_DP:g} dp (build.LUBRICATION_CUTOFF_DP).", ""]
+                 f"g_c = {LUBRICATION_CUTOFF_DP[2]:g} dp in 2D (build.LUBRICATION_CUTOFF_DP).", ""]
     text += [_findings(rows), "", _findings_3d(rows3, rows), "", drain_text(drains), ""]
     write_section("lubrication", "\n".join(text), {"runs": rows, "runs_3d": rows3, "fit": fit})
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
