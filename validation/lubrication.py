@@ -208,8 +208,13 @@ def _findings(rows):
             f"pair could close it; the contact sub-steps see only the gap).")
 
 
+COLUMNS = ["run", "partner", "a/dp", "a*/dp", "c0 (m/s)", "max rho/rho0 - 1",
+           "F_sph/F_lub @1dp", "@2dp", "@3dp", "g_</dp", "F_sat/F_lub", "g_s/dp", "g_c/dp",
+           "corrected @0.25dp", "@0.5dp", "@0.75dp", "@1dp", "wall s"]
+
+
 def _row(name, s):
-    """A run's row of the calibration table (columns as in report's table)."""
+    """A run's row of the calibration table (COLUMNS)."""
     p = s["params"]
     dp = p["dp"]
     gap, total, cut = corrected(s)
@@ -288,23 +293,17 @@ def report(runs, drains):
             "0.75 and 1 dp (figure: lubrication_squeeze.png). max rho/rho0 - 1 is the "
             "fluid's largest density at the end (the smallest gap): the weak "
             "compressibility's 1 % is exceeded where mu V (nu ~ a at fixed Re) is large.", "",
-            table(["run", "partner", "a/dp", "a*/dp", "c0 (m/s)", "max rho/rho0 - 1",
-                   "F_sph/F_lub @1dp", "@2dp", "@3dp", "g_</dp", "F_sat/F_lub", "g_s/dp",
-                   "g_c/dp", "corrected @0.25dp", "@0.5dp", "@0.75dp", "@1dp", "wall s"],
-                  rows), ""]
-    if rows3:
-        text += ["3D:", "", table(["run", "partner", "a/dp", "a*/dp", "c0 (m/s)",
-                                    "max rho/rho0 - 1", "F_sph/F_lub @1dp", "@2dp", "@3dp",
-                                    "g_</dp", "F_sat/F_lub", "g_s/dp", "g_c/dp",
-                                    "corrected @0.25dp", "@0.5dp", "@0.75dp", "@1dp",
-                                    "wall s"], rows3), ""]
+            table(COLUMNS, rows), ""]
     if len(fit) >= 2:
         x, y = np.log([f[0] for f in fit]), np.log([f[1] for f in fit])
         slope, icpt = np.polyfit(x, y, 1)
         text += [f"Fit over the c0 = 0.5 runs: g_s / dp = {math.exp(icpt):.3f} (a*/dp)^"
                  f"{slope:.3f}: g_s depends weakly on a*, so the cutoff is a fixed "
                  f"g_c = {LUBRICATION_CUTOFF_DP[2]:g} dp in 2D (build.LUBRICATION_CUTOFF_DP).", ""]
-    text += [_findings(rows), "", _findings_3d(rows3, rows), "", drain_text(drains), ""]
+    text += [_findings(rows), ""]
+    if rows3:
+        text += ["3D (two spheres):", "", table(COLUMNS, rows3), ""]
+    text += [_findings_3d(rows3, rows), "", drain_text(drains), ""]
     write_section("lubrication", "\n".join(text), {"runs": rows, "runs_3d": rows3, "fit": fit})
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
     for name, s in runs.items():
