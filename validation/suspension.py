@@ -204,7 +204,8 @@ def level_section(level, data):
              if pure else "not run yet") + ".\n",
           f"Krieger-Dougherty fitted to the runs up to phi = {FIT_UP_TO} (least squares on "
           f"log mu_r): with [eta] = 2, "
-          + (f"phi_m reaches the fit's bound {PHI_M_BOUND:g}: mu_r grows slower than KD "
+          + ("no fit (the level has runs at one fraction only)" if not math.isfinite(phi_m_fit)
+             else f"phi_m reaches the fit's bound {PHI_M_BOUND:g}: mu_r grows slower than KD "
              f"with [eta] = 2 for any phi_m" if phi_m_fit > 0.99 * PHI_M_BOUND else
              f"phi_m = {phi_m_fit:.3f} (against {PHI_M} for random close packing of disks; "
              f"above 1 it is no packing fraction, only a measure of how much slower than "
