@@ -33,7 +33,7 @@ from common import (ROOT, archive_run, code_version, completed_runs, plt, restor
                     resumable_run, savefig, table, write_section)
 
 sys.path.insert(0, os.path.join(ROOT, "cases"))
-from squeeze_disks_2d import lubrication_force  # noqa: E402
+from squeeze_disks_2d import lubrication_force, pair  # noqa: E402
 from squeeze_spheres_3d import lubrication_force as lubrication_force_3d  # noqa: E402
 
 from sphdem.build import LUBRICATION_CUTOFF_DP  # noqa: E402
@@ -158,7 +158,7 @@ def corrected(s):
     dp = p["dp"]
     gap = np.array(s["gap_dp"]) * dp
     cut = LUBRICATION_CUTOFF_DP[3 if is_3d(s) else 2] * dp
-    v = 2.0 * p["V"] if p.get("partner", "disk") == "disk" else p["V"]
+    v = pair(p, s["a"])[1]
     g = np.maximum(gap, 0.01 * s["astar"])
     law = lubrication_force_3d if is_3d(s) else lubrication_force
     corr = np.where(g < cut, law(g, s["astar"], s["mu"], v) - law(cut, s["astar"], s["mu"], v),
@@ -193,7 +193,7 @@ def _c0_reading(rows):
 def _findings(rows):
     """The calibration's reading, from the table's rows (columns as in report)."""
     base = [r for r in rows if r[4] == 0.5]
-    col = {x: 13 + i for i, x in enumerate(CORRECTED_AT_DP)}
+    col = CORRECTED_COLUMN
     lo = lambda k, rs=base: min(r[k] for r in rs)
     hi = lambda k, rs=base: max(r[k] for r in rs)
     return (f"Findings. The SPH fluid's squeeze force falls below lubrication's under "
@@ -211,6 +211,9 @@ def _findings(rows):
 COLUMNS = ["run", "partner", "a/dp", "a*/dp", "c0 (m/s)", "max rho/rho0 - 1",
            "F_sph/F_lub @1dp", "@2dp", "@3dp", "g_</dp", "F_sat/F_lub", "g_s/dp", "g_c/dp",
            "corrected @0.25dp", "@0.5dp", "@0.75dp", "@1dp", "wall s"]
+# the row index of the corrected force at each gap of CORRECTED_AT_DP
+CORRECTED_COLUMN = {x: COLUMNS.index("corrected @0.25dp") + i
+                    for i, x in enumerate(CORRECTED_AT_DP)}
 
 
 def _row(name, s):
@@ -239,16 +242,16 @@ def _findings_3d(rows3, rows2):
     if not rows3:
         return ("3D (cases/squeeze_spheres_3d.py): not run yet (`python "
                 "validation/lubrication.py`, ~30 min a run on one thread).")
-    col = {x: 13 + i for i, x in enumerate(CORRECTED_AT_DP)}
+    col = CORRECTED_COLUMN
     worst2 = {x: max(abs(r[col[x]] - 1.0) for r in rows2 if r[4] == 0.5) for x in (0.25, 0.5)}
     cut3, cut2 = LUBRICATION_CUTOFF_DP[3], LUBRICATION_CUTOFF_DP[2]
+    # what the 2D cutoff would add at 0.25 and 0.5 dp on top of the 3D one: the 1/g film's
+    # F(g) (1/g3 - 1/g2) g over F(g)
+    extra = {x: x * (1.0 / cut3 - 1.0 / cut2) for x in (0.25, 0.5)}
     parts = []
     for r in rows3:
         twin = next((q for q in rows2 if (q[1] == "wall") == (r[1] == "wall") and q[3] == r[3]
                      and q[4] == r[4]), None)
-        # what the 2D cutoff would add at 0.25 and 0.5 dp on top of the 3D one: the 1/g
-        # film's F(g) (1/g3 - 1/g2) g over F(g)
-        extra = {x: x * (1.0 / cut3 - 1.0 / cut2) for x in (0.25, 0.5)}
         parts.append(f"{r[0]} (a* = {r[3]:g} dp): below the film under g_< = {r[9]:.2f} dp, "
                      f"saturated at g_s = {r[11]:.2f} dp"
                      + (f" (2D at the same a*: {twin[9]:.2f} and {twin[11]:.2f} dp)" if twin
