@@ -144,3 +144,26 @@ def test_the_long_refinement_is_called_against_the_seed_spread_and_the_target():
         assert "phi = 0.2 at 16 dp has not completed yet" in text
         assert ("are not resolved there" in text) == (verdict == "beyond")
         assert ("does not explain" in text) == (verdict == "within")
+
+
+def test_a_second_refined_packing_is_paired_by_seed_and_measures_the_target():
+    # d8_long at phi = 0.4: seeds 1, 2 = 2.7354, 2.82 (KD = 3.0); 16 dp runs of seeds 2
+    # and 1 (listed out of order) move by +8 % and +12 %
+    stats = scene(-0.06)
+    mu16 = {1: 2.7354 * 1.12, 2: 2.82 * 1.08}
+    runs16 = [dict(run(0.4, s, mu16[s], gaps=0.2, kd_err=mu16[s] / 3.0 - 1, t_visc=4.0),
+                   window_drift_rel=0.01 * s) for s in (2, 1)]
+    stats["d16"] = ({"runs": runs16, "pure": None},
+                    {"by_phi": {0.4: row(0.4, sum(mu16.values()) / 2, 0.0, seeds=2)}})
+    text = suspension.findings(stats).split("Resolution at the long protocol")[1]
+    assert "seeds 1, 2, d8_long's packings of those seeds scaled" in text
+    assert (f"phi = 0.4 (seeds 1 / 2): mu_r {mu16[1]:.3f} / {mu16[2]:.3f} at 16 dp "
+            f"(+2.1 % / +1.5 % from KD) against 2.735 / 2.820 at 8 dp") in text
+    assert "+12.0 % / +8.0 % from 8 to 16 dp (mean +10.0 %), beyond d8_long's seed" in text
+    assert "drift by 1.0 / 2.0 % between the halves of their windows" in text
+    mean = sum(mu16.values()) / 2
+    assert (f"Over its 2 packings the 16 dp mean is {mean:.3f} ± {abs(mu16[1] - mu16[2]) / 2:.3f}"
+            f" (standard error), {100 * (mean / 3 - 1):+.1f} % from KD: within the target's "
+            "10 %, measured") in text
+    assert ("would become 3.102, +3.4 % from KD, within the target's 10 % (an estimate from "
+            "2 packings") in text

@@ -45,8 +45,10 @@ LEVELS = {
            "set": ("t_visc=1",)},
     # at the steady-state length of d8_long (~8 h a run on one thread: spread over
     # sessions, each run continues from its checkpoint); the pure fluid settles by t_visc 1
+    # at phi = 0.4 a second packing (seed 2): the 8 to 16 dp change measured on one
+    # packing moved the target's verdict, so it is checked on another
     "d16": {"n_diameter": 16, "phi": (0.2, 0.4), "seed": (1,), "set": ("t_visc=4",),
-            "pure_set": ("t_visc=1",)},
+            "pure_set": ("t_visc=1",), "more_seeds": {0.4: (2,)}},
     # the resolution study at d8's protocol (t_visc = 1, seed 1: the packings of d6 and d8
     # scaled), ~2 h a run on one thread; its pure fluid is d16's (t_visc = 1)
     "d16_short": {"n_diameter": 16, "phi": (0.2, 0.4), "seed": (1,), "set": ("t_visc=1",),
@@ -227,9 +229,17 @@ def _level_runs(stats, level):
     return stats.get(level, ({}, {}))[0].get("runs", [])
 
 
-def _seed1(stats, level, phi):
+def _seed_run(stats, level, phi, seed):
     return next((r for r in _level_runs(stats, level) if round(r["params"]["phi"], 6) == phi
-                 and r["params"]["seed"] == 1), None)
+                 and r["params"]["seed"] == seed), None)
+
+
+def _seed1(stats, level, phi):
+    return _seed_run(stats, level, phi, 1)
+
+
+def _count(n, noun):
+    return f"{'one' if n == 1 else n} {noun}{'' if n == 1 else 's'}"
 
 
 def _pct(x):
@@ -440,48 +450,80 @@ def _resolution_bullet(stats, d8, have_long):
 
 
 def _long_resolution_bullet(stats):
-    """d16 (16 dp, t_visc = 4) against d8_long's seed 1 on the same packing scaled: the
-    refinement's change against d8_long's seed spread, and what it would make of d8_long's
-    mean against the target if every packing moved as seed 1 does."""
+    """d16 (16 dp, t_visc = 4) against d8_long on the same packings scaled (seed by seed):
+    the refinement's change against d8_long's seed spread; the 16 dp mean against the
+    target where it has several packings; and what the mean change would make of
+    d8_long's mean if every packing moved as the refined ones do."""
     fine = _level_runs(stats, "d16")
     long_rows = _level_rows(stats, "d8_long")
     wanted = [round(phi, 6) for phi in LEVELS["d16"]["phi"]]
-    parts, verdicts = [], []
-    for r16 in sorted(fine, key=lambda r: r["params"]["phi"]):
-        phi = round(r16["params"]["phi"], 6)
-        r8 = _seed1(stats, "d8_long", phi)
-        if r8 is None:
+    by_fraction = {}
+    for r16 in fine:
+        by_fraction.setdefault(round(r16["params"]["phi"], 6), []).append(r16)
+    parts, verdicts, seeds_used = [], [], set()
+    for phi, runs16 in sorted(by_fraction.items()):
+        pairs = [(r16, _seed_run(stats, "d8_long", phi, r16["params"]["seed"]))
+                 for r16 in sorted(runs16, key=lambda r: r["params"]["seed"])]
+        pairs = [(a, b) for a, b in pairs if b is not None]
+        if not pairs:
             continue
-        change = r16["mu_r"] / r8["mu_r"] - 1.0
-        text = (f"phi = {phi:g}: mu_r {r16['mu_r']:.3f} at 16 dp ({_pct(r16['kd_rel_error'])} "
-                f"from KD) against {r8['mu_r']:.3f} at 8 dp ({_pct(r8['kd_rel_error'])}), "
-                f"{_pct(change)} from 8 to 16 dp")
+        seeds_used.update(a["params"]["seed"] for a, _ in pairs)
+        changes = [a["mu_r"] / b["mu_r"] - 1.0 for a, b in pairs]
+        change = float(np.mean(changes))
+        slash = lambda f: " / ".join(f(a, b) for a, b in pairs)
+        text = (f"phi = {phi:g}"
+                + (" (seeds " + slash(lambda a, b: str(a["params"]["seed"])) + ")"
+                   if len(pairs) > 1 else "")
+                + ": mu_r " + slash(lambda a, b: f"{a['mu_r']:.3f}") + " at 16 dp ("
+                + slash(lambda a, b: _pct(a["kd_rel_error"])) + " from KD) against "
+                + slash(lambda a, b: f"{b['mu_r']:.3f}") + " at 8 dp ("
+                + slash(lambda a, b: _pct(b["kd_rel_error"])) + "), "
+                + " / ".join(_pct(c) for c in changes) + " from 8 to 16 dp"
+                + (f" (mean {_pct(change)})" if len(pairs) > 1 else ""))
         spread = _seed_spread(stats, "d8_long", phi)
         if math.isfinite(spread):
             beyond = abs(change) > spread
             text += (f", {'beyond' if beyond else 'within'} d8_long's seed spread "
                      f"(± {100 * spread:.1f} %)")
             verdicts.append((phi, beyond, change))
-        if r16.get("unresolved_gap_fraction") is not None and r8.get("unresolved_gap_fraction"):
-            text += (f"; near gaps under 2h {r16['unresolved_gap_fraction']:.2f} against "
-                     f"{r8['unresolved_gap_fraction']:.2f}")
-        if r16.get("window_drift_rel") is not None:
-            text += (f"; the 16 dp run's mean velocity drifts by "
-                     f"{100 * r16['window_drift_rel']:.1f} % between the halves of its window")
+        if all(a.get("unresolved_gap_fraction") is not None and b.get("unresolved_gap_fraction")
+               for a, b in pairs):
+            text += ("; near gaps under 2h "
+                     + slash(lambda a, b: f"{a['unresolved_gap_fraction']:.2f}") + " against "
+                     + slash(lambda a, b: f"{b['unresolved_gap_fraction']:.2f}"))
+        if all(a.get("window_drift_rel") is not None for a, _ in pairs):
+            text += ("; the 16 dp run" + ("s' mean velocities drift" if len(pairs) > 1
+                                          else "'s mean velocity drifts") + " by "
+                     + slash(lambda a, b: f"{100 * a['window_drift_rel']:.1f}")
+                     + " % between the halves of " + ("their windows" if len(pairs) > 1
+                                                      else "its window"))
+        if len(pairs) > 1:
+            values = np.array([a["mu_r"] for a, _ in pairs])
+            kd = float(np.mean([a["mu_r"] / (1.0 + a["kd_rel_error"]) for a, _ in pairs]))
+            err = values.mean() / kd - 1.0
+            text += (f". Over its {len(pairs)} packings the 16 dp mean is {values.mean():.3f} "
+                     f"± {_seed_sem(values):.3f} (standard error), {_pct(err)} from KD: "
+                     + ("within" if abs(err) <= 0.10 else "beyond")
+                     + " the target's 10 %, measured")
         row = long_rows.get(phi)
-        if row is not None and row["seeds"] > 1:
+        if row is not None and row["seeds"] > len(pairs):
             scaled = row["mu_r"] * (1.0 + change)
             err = scaled / row["kd"] - 1.0
-            text += (f". Were every packing to move as seed 1 does, d8_long's {row['seeds']}-seed "
+            who = "seed 1 does" if len(pairs) == 1 else f"these {len(pairs)} do on average"
+            text += (f". Were every packing to move as {who}, d8_long's {row['seeds']}-seed "
                      f"mean {row['mu_r']:.3f} would become {scaled:.3f}, {_pct(err)} from KD, "
                      + ("within" if abs(err) <= 0.10 else "beyond")
-                     + " the target's 10 % (an estimate from one packing, not a measurement)")
+                     + f" the target's 10 % (an estimate from {_count(len(pairs), 'packing')}, "
+                     "not a measurement)")
         parts.append(text)
     if not parts:
         return None
-    missing = [phi for phi in wanted if phi not in {round(r["params"]["phi"], 6) for r in fine}]
-    text = ("* **Resolution at the long protocol** (d16: D = 16 dp, t_visc = 4, seed 1, "
-            "d8_long's seed-1 packing scaled; `--levels d16`): " + "; ".join(parts) + ".")
+    missing = [phi for phi in wanted if phi not in by_fraction]
+    seeds = sorted(seeds_used)
+    text = ("* **Resolution at the long protocol** (d16: D = 16 dp, t_visc = 4, "
+            + (f"seed {seeds[0]}, d8_long's seed-{seeds[0]} packing scaled" if len(seeds) == 1
+               else "seeds " + ", ".join(map(str, seeds)) + ", d8_long's packings of those "
+               "seeds scaled") + "; `--levels d16`): " + "; ".join(parts) + ".")
     moved = [(phi, c) for phi, beyond, c in verdicts if beyond]
     if moved:
         text += (" The refinement moves mu_r beyond the packings' scatter at phi = "
