@@ -25,7 +25,7 @@ import time
 
 import numpy as np
 
-from common import REPORT, code_version, plt, run, savefig, table, write_section
+from common import REPORT, ROOT, code_version, plt, run, savefig, table, write_section
 
 DAMBREAK_T_END = 3.0   # in units of sqrt(L / 2g): the front reaches Z ~ 4 (far wall Z = 5)
 
@@ -172,8 +172,8 @@ def dambreak(quick):
         drows.append([f"{d['fine']} vs {d['coarse']}", d["max_abs_dZ"], d["T_at_max"],
                       d["max_abs_dZ_T_ge_1"], d["mean_abs_dZ"], order])
     md = [f"## Dam-break front self-convergence (L/dp = {', '.join(map(str, levels))})\n",
-          f"`cases/dambreak_2d.py` with its defaults (mDBC, laminar + artificial viscosity "
-          f"alpha = 0.01, Fourtakas diffusion, Lind shifting), T_end = {DAMBREAK_T_END}, "
+          f"`cases/dambreak_2d.py` (mDBC, laminar + artificial viscosity alpha = 0.01, "
+          f"Fourtakas diffusion, {_shifting_as_run(runs)}), T_end = {DAMBREAK_T_END}, "
           f"one thread. The front is the largest x of the fluid particles (at T = 0 it is "
           f"L - dp/2, so part of each difference is that dp/2 offset). Differences on the "
           f"probe grid T = 0, 0.02, ...\n",
@@ -189,6 +189,19 @@ def dambreak(quick):
                    "runs": {str(r["params"]["n_width"]): {k: r[k] for k in
                             ("n_particles", "n_steps", "wall_seconds", "front_max_rel_error",
                              "front_mean_rel_error", "front_speed")} for r in runs}})
+
+
+def _shifting_as_run(runs):
+    """The shifting the kept runs were made with, and the case's default where it has
+    changed since (a kept run is reused while its T_end matches)."""
+    from sphdem.case import load_case
+    default = load_case(os.path.join(ROOT, "cases", "dambreak_2d.py")).PARAMS["shifting"][0]
+    used = sorted({r["params"].get("shifting", "?") for r in runs})
+    text = " / ".join(used) + " shifting"
+    if used != [default]:
+        text += (f" as run; the case's default is now {default}: delete "
+                 f"report/dambreak_convergence_n*.json to run them again with it")
+    return text
 
 
 def assemble():
