@@ -37,13 +37,14 @@ def test_dambreak_front_speed(case, run_case):
     T >= 1.5 and Z <= 3 (summary 'front_speed'), independent of the experiment's time
     origin. The front position itself is not asserted: the experiment's gate delays its
     early front, which a gate-free model does not have (SPH runs 12-16 % ahead at
-    T ~ 1.2, as in the literature). Measured at L/dp = 20: +2.2 % (series a = 1.125 in)
-    and -0.8 % (2.25 in); tolerance 5 % for both (2.3x). Perturbing L by 1e-9 moves
-    them by < 0.1 %. Finer resolutions are chaotic in this measure (the front is the
-    leading particle): at L/dp = 40 the same perturbation moves it between +2.6 and
-    +4.7 %, and at L/dp = 80 two runs of the same physics (round-off apart) gave
-    +5.2 % / +4.2 % and +5.6 % / +1.5 % (validation/report/convergence.md), so the
-    asserted resolution is the coarse, reproducible one."""
+    T ~ 1.2, as in the literature). Measured at L/dp = 20 with the case's Skillen
+    shifting: +1.6 % (series a = 1.125 in) and -0.9 % (2.25 in; with Lind +2.2 % and
+    -0.8 %); tolerance 5 % for both (3x). Perturbing L by 1e-9 moves them by < 0.1 %.
+    Finer resolutions are chaotic in this measure (the front is the leading particle):
+    at L/dp = 40 the same perturbation moves it between +2.6 and +4.7 %, and at L/dp = 80
+    two Lind runs of the same physics (round-off apart) gave +5.2 % / +4.2 % and
+    +5.6 % / +1.5 %, the Skillen run +5.1 % / +4.9 % (validation/report/convergence.md),
+    so the asserted resolution is the coarse, reproducible one."""
     s, _ = run_case(case("dambreak_2d"), DAMBREAK)
     speed = s["front_speed"]
     assert sorted(speed) == ["a1.125in", "a2.25in"]
