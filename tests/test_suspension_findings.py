@@ -164,6 +164,6 @@ def test_a_second_refined_packing_is_paired_by_seed_and_measures_the_target():
     mean = sum(mu16.values()) / 2
     assert (f"Over its 2 packings the 16 dp mean is {mean:.3f} ± {abs(mu16[1] - mu16[2]) / 2:.3f}"
             f" (standard error), {100 * (mean / 3 - 1):+.1f} % from KD: within the target's "
-            "10 %, measured") in text
+            "10 %, measured on 2 packings") in text
     assert ("would become 3.102, +3.4 % from KD, within the target's 10 % (an estimate from "
             "2 packings") in text

@@ -504,12 +504,13 @@ def _long_resolution_bullet(stats):
             text += (f". Over its {len(pairs)} packings the 16 dp mean is {values.mean():.3f} "
                      f"± {_seed_sem(values):.3f} (standard error), {_pct(err)} from KD: "
                      + ("within" if abs(err) <= 0.10 else "beyond")
-                     + " the target's 10 %, measured")
+                     + f" the target's 10 %, measured on {len(pairs)} packings")
         row = long_rows.get(phi)
         if row is not None and row["seeds"] > len(pairs):
             scaled = row["mu_r"] * (1.0 + change)
             err = scaled / row["kd"] - 1.0
-            who = "seed 1 does" if len(pairs) == 1 else f"these {len(pairs)} do on average"
+            who = (f"seed {pairs[0][0]['params']['seed']} does" if len(pairs) == 1
+                   else f"these {len(pairs)} do on average")
             text += (f". Were every packing to move as {who}, d8_long's {row['seeds']}-seed "
                      f"mean {row['mu_r']:.3f} would become {scaled:.3f}, {_pct(err)} from KD, "
                      + ("within" if abs(err) <= 0.10 else "beyond")
