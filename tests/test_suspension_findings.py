@@ -167,3 +167,16 @@ def test_a_second_refined_packing_is_paired_by_seed_and_measures_the_target():
             "10 %, measured on 2 packings") in text
     assert ("would become 3.102, +3.4 % from KD, within the target's 10 % (an estimate from "
             "2 packings") in text
+
+
+def test_a_single_refined_packing_is_named_by_its_own_seed():
+    stats = scene(-0.06)
+    mu16 = 2.82 * 1.08         # d8_long's seed 2 (2.82) refined
+    r16 = dict(run(0.4, 2, mu16, gaps=0.2, kd_err=mu16 / 3.0 - 1, t_visc=4.0),
+               window_drift_rel=0.01)
+    stats["d16"] = ({"runs": [r16], "pure": None}, {"by_phi": {0.4: row(0.4, mu16, 0.0, seeds=1)}})
+    text = suspension.findings(stats).split("Resolution at the long protocol")[1]
+    assert "seed 2, d8_long's seed-2 packing scaled" in text
+    assert "against 2.820 at 8 dp (-6.0 %), +8.0 % from 8 to 16 dp" in text
+    assert "Were every packing to move as seed 2 does" in text and "from one packing" in text
+    assert "16 dp mean is" not in text
