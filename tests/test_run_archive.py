@@ -86,11 +86,15 @@ def test_an_unfinished_run_is_carried_and_leaves_the_archive_when_complete(place
         run_archive.carry_run(str(runs / "surge"))          # not the run: no checkpoint
     carried = sorted(os.path.relpath(c, archive / "surge" / "n40")
                      for c in run_archive.carry_run(str(run)))
-    assert carried == ["checkpoint.h5", "frames/frame_00000.h5", "probes/front.csv"]
+    # the grains' series too (over the archive's limit, under the carry's): a restart
+    # trims it back to the checkpoint and appends to it
+    assert carried == ["checkpoint.h5", "frames/frame_00000.h5", "grains.h5",
+                       "probes/front.csv"]
     import shutil
     shutil.rmtree(runs)
     assert run_archive.restore_runs(str(run)) == [str(run)]
     assert (run / "checkpoint.h5").exists() and (run / "frames" / "frame_00000.h5").exists()
+    assert (run / "grains.h5").stat().st_size == 2000
     # a later checkpoint of the run itself is not overwritten
     (run / "checkpoint.h5").write_bytes(b"later")
     assert run_archive.restore_runs(str(run)) == []

@@ -4,7 +4,7 @@ completed run (ARCHIVED) are copied to validation/archive/ (committed), at the s
 and copied back when a script finds them missing. A report can then be rebuilt, and a
 sweep skips the runs it already has, in a later session. A long run that a session must
 leave unfinished is carried the same way (`python validation/run_archive.py --carry DIR`:
-its checkpoint, frames and probes), restored where it stopped and continued; its carried
+its checkpoint, frames, probes and grain series), restored where it stopped and continued; its carried
 state leaves the archive once it completes."""
 import glob
 import json
@@ -17,7 +17,10 @@ ARCHIVE = os.path.join(ROOT, "validation", "archive")
 REPORT = os.path.join(ROOT, "validation", "report")
 ARCHIVED = ("summary.json", "run_info.json", "record.json", "probes/*.csv", "grains.h5")
 ARCHIVE_LIMIT = 4_000_000      # bytes: larger files are not kept (say so)
-CARRIED = ("checkpoint.h5", "frames/*.h5", "frames.xdmf", "probes/*.csv", "run_info.json")
+# grains.h5 too: a restart trims it back to the checkpoint and appends, so without it a
+# continued run's grain series (and the statistics read from it) would start at the restart
+CARRIED = ("checkpoint.h5", "frames/*.h5", "frames.xdmf", "probes/*.csv", "run_info.json",
+           "grains.h5")
 CARRY_LIMIT = 16_000_000       # bytes a carried file may have
 
 
@@ -36,12 +39,18 @@ def archive_run(run_dir, kept=ARCHIVED):
         raise ValueError(f"archive_run: {run_dir} is not under {RUNS_ROOT}; only "
                          "validation runs are archived")
     dest = os.path.join(ARCHIVE, rel)
-    for stale in ("checkpoint.h5", "frames", "frames.xdmf"):      # carried while unfinished
-        stale = os.path.join(dest, stale)
-        if os.path.isdir(stale):
-            shutil.rmtree(stale)
-        elif os.path.exists(stale):
-            os.remove(stale)
+    # what was carried while it ran and the completed run does not keep (or keeps over
+    # the limit) is state of the unfinished run: it goes
+    keeps = {os.path.join(dest, os.path.relpath(src, run_dir))
+             for pattern in kept for src in glob.glob(os.path.join(run_dir, pattern))
+             if os.path.getsize(src) <= ARCHIVE_LIMIT}
+    for pattern in CARRIED:
+        for stale in glob.glob(os.path.join(dest, pattern)):
+            if stale not in keeps:
+                os.remove(stale)
+    frames = os.path.join(dest, "frames")
+    if os.path.isdir(frames) and not os.listdir(frames):
+        os.rmdir(frames)
     return _copy(run_dir, dest, kept, ARCHIVE_LIMIT)
 
 
@@ -63,7 +72,7 @@ def _copy(run_dir, dest, patterns, limit):
 
 def carry_run(run_dir):
     """Keep the state of the unfinished run in `run_dir` (CARRIED: checkpoint, frames,
-    probes) in validation/archive/ so that a later session continues it; returns the files
+    probes, the grains' series) in validation/archive/ so that a later session continues it; returns the files
     copied."""
     if os.path.exists(os.path.join(run_dir, "summary.json")):
         raise ValueError(f"carry_run: {run_dir} has completed; archive_run keeps it")
