@@ -4,8 +4,8 @@ completed run (ARCHIVED) are copied to validation/archive/ (committed), at the s
 and copied back when a script finds them missing. A report can then be rebuilt, and a
 sweep skips the runs it already has, in a later session. A long run that a session must
 leave unfinished is carried the same way (`python validation/run_archive.py --carry DIR`:
-its checkpoint, frames, probes and grain series), restored where it stopped and continued; its carried
-state leaves the archive once it completes."""
+its checkpoint, frames, probes and grain series), restored where it stopped and
+continued; its carried state leaves the archive once it completes."""
 import glob
 import json
 import os
@@ -72,8 +72,8 @@ def _copy(run_dir, dest, patterns, limit):
 
 def carry_run(run_dir):
     """Keep the state of the unfinished run in `run_dir` (CARRIED: checkpoint, frames,
-    probes, the grains' series) in validation/archive/ so that a later session continues it; returns the files
-    copied."""
+    probes, the grains' series) in validation/archive/ so that a later session continues
+    it; returns the files copied."""
     if os.path.exists(os.path.join(run_dir, "summary.json")):
         raise ValueError(f"carry_run: {run_dir} has completed; archive_run keeps it")
     if not os.path.exists(os.path.join(run_dir, "checkpoint.h5")):
