@@ -34,11 +34,12 @@ NODES_ACROSS = {2: 40, 3: 16}
 LOCKED_INERTIA = 1e30    # the rotational inertia factor of a grain with rotation='locked'
 # with contacts, grains may start overlapping walls and each other by this many dp
 OVERLAP_TOLERANCE = 0.1
-# the gap below which the SPH squeeze force stops growing, by dimension: lubrication's force
-# equals the saturated SPH one at 0.93-1.38 dp for a* = 2-8 dp, disk pairs and disk-wall,
-# c0 = 0.5 m/s (0.93-1.50 dp over c0 = 0.1-2 at a* = 2 dp), and at 0.50 dp for two spheres
-# of a* = 2 dp, whose 1/g film the fluid holds closer (validation/lubrication.py)
-LUBRICATION_CUTOFF_DP = {2: 1.0, 3: 0.5}
+# the gap below which the SPH squeeze force stops growing, by dimension and partner (a
+# grain or a wall): lubrication's force equals the saturated SPH one at 0.93-1.38 dp for
+# a* = 2-8 dp, disk pairs and disk-wall, c0 = 0.5 m/s (0.93-1.50 dp over c0 = 0.1-2 at
+# a* = 2 dp); at 0.50 dp for two spheres of a* = 2 dp, whose 1/g film the fluid holds
+# closer, but at 1.0-1.2 dp for a sphere and a wall at a* = 2-4 dp (validation/lubrication.py)
+LUBRICATION_CUTOFF_DP = {2: {"grain": 1.0, "wall": 1.0}, 3: {"grain": 0.5, "wall": 1.0}}
 
 
 def _periodic_columns(scene):
@@ -588,26 +589,36 @@ def _contact_setup(scene, grains, n_walls, dlo, dhi, gravity, info, table):
                        "materials": setup["materials"], "walls": len(walls),
                        "stiffness_scale": scene.contact_stiffness_scale}
     if scene.grain_lubrication != "none":
-        mu, cutoff, min_gap, _ = setup["lubrication"]
+        mu, cutoff, wall_cutoff, min_gap, _ = setup["lubrication"]
         info["contact"]["lubrication"] = {
             "model": scene.grain_lubrication, "mu": float(mu), "cutoff": float(cutoff),
-            "min_gap_over_rstar": float(min_gap)}
+            "wall_cutoff": float(wall_cutoff), "min_gap_over_rstar": float(min_gap)}
     if scene.contact_stiffness_scale != 1.0:
         info["warnings"].append(setup["softening_warning"])
     return setup
 
 
 def _lubrication(scene, items):
-    """(mu, cutoff, min_gap / a*) of grain_lubrication = 'squeeze', None for 'none'; the
-    correction's geometry is the disks' and spheres' (a level-set grain has no a*)."""
+    """(mu, pair cutoff, wall cutoff, min_gap / a*) of grain_lubrication = 'squeeze', None
+    for 'none'; the correction's geometry is the disks' and spheres' (a level-set grain has
+    no a*). scene.lubrication_cutoff: None (LUBRICATION_CUTOFF_DP), one gap (m) for both
+    partners, or {"grain": m, "wall": m}."""
     if scene.grain_lubrication == "none":
         return None
-    cutoff = (LUBRICATION_CUTOFF_DP[scene.dim] * scene.dp if scene.lubrication_cutoff is None
-              else scene.lubrication_cutoff)
-    if not (isinstance(cutoff, (int, float)) and cutoff > 0):
-        raise SceneError(f"lubrication_cutoff={scene.lubrication_cutoff!r}: the gap (m) "
-                         f"below which the squeeze correction acts must be > 0 (None: "
-                         f"{LUBRICATION_CUTOFF_DP[scene.dim]:g} dp in {scene.dim}D)")
+    default = LUBRICATION_CUTOFF_DP[scene.dim]
+    declared = scene.lubrication_cutoff
+    if declared is None:
+        cutoffs = {k: v * scene.dp for k, v in default.items()}
+    elif isinstance(declared, dict):
+        cutoffs = dict(declared)
+    else:
+        cutoffs = {"grain": declared, "wall": declared}
+    if set(cutoffs) != {"grain", "wall"} or not all(
+            isinstance(c, (int, float)) and c > 0 for c in cutoffs.values()):
+        raise SceneError(f"lubrication_cutoff={declared!r}: the gap (m) below which the "
+                         f"squeeze correction acts must be > 0, one for both partners or "
+                         f"{{'grain': m, 'wall': m}} (None: {default['grain']:g} dp between "
+                         f"grains and {default['wall']:g} dp from a wall in {scene.dim}D)")
     if not (isinstance(scene.lubrication_min_gap, (int, float))
             and 0 < scene.lubrication_min_gap < 1):
         raise SceneError(f"lubrication_min_gap={scene.lubrication_min_gap!r}: the smallest "
@@ -622,7 +633,8 @@ def _lubrication(scene, items):
         raise SceneError(f"grain_lubrication={scene.grain_lubrication!r} is the squeeze "
                          f"film of disks and spheres; grains {shaped[:5]} have other shapes "
                          f"(set grain_lubrication = 'none', or use disks or spheres)")
-    return (mu, float(cutoff), float(scene.lubrication_min_gap))
+    return (mu, float(cutoffs["grain"]), float(cutoffs["wall"]),
+            float(scene.lubrication_min_gap))
 
 
 def _vector_fn(declared, dim):

@@ -129,8 +129,9 @@ REGISTRY = {
                       "(validation/lubrication.py)", "-"),
         "squeeze": Model("squeeze", "the leading lubrication term the unresolved gap "
                          "misses, added along the normal of disks and spheres within "
-                         "scene.lubrication_cutoff (default 1 dp in 2D, 0.5 dp in 3D) of each other or of a "
-                         "wall: 2D 3 sqrt(2) pi mu a*^1.5 (g^-1.5 - g_c^-1.5) v_n, 3D "
+                         "scene.lubrication_cutoff of each other or of a wall (default "
+                         "1 dp in 2D; in 3D 0.5 dp between grains, 1 dp from a wall): 2D "
+                         "3 sqrt(2) pi mu a*^1.5 (g^-1.5 - g_c^-1.5) v_n, 3D "
                          "6 pi mu a*^2 (1/g - 1/g_c) v_n, g clipped at "
                          "scene.lubrication_min_gap a* (0.01), the coefficient capped at "
                          "0.25 m* / dt_contact (stable sub-steps)",

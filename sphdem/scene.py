@@ -186,7 +186,8 @@ class Scene:
         # 'solid_pairs' (models.REGISTRY)
         self.grain_pressure = models.DEFAULTS["grain_pressure"]
         # the squeeze film an unresolved gap misses: 'none' or 'squeeze' (models.REGISTRY),
-        # within lubrication_cutoff (m; None: build.LUBRICATION_CUTOFF_DP dp) of a grain or wall,
+        # within lubrication_cutoff of a grain or wall (m, one for both or {"grain": m,
+        # "wall": m}; None: build.LUBRICATION_CUTOFF_DP dp by dimension and partner),
         # the gap clipped at lubrication_min_gap times the pair's reduced radius
         self.grain_lubrication = models.DEFAULTS["grain_lubrication"]
         self.lubrication_cutoff = None

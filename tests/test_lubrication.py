@@ -189,25 +189,52 @@ def test_a_heavy_disk_drains_the_film_under_it_as_lubrication_says():
     assert 0.1 * dp < gap[-1] < 0.2 * dp
 
 
-@pytest.mark.parametrize("dim,cutoff_dp", [(2, 1.0), (3, 0.5)])
-def test_the_default_cutoff_is_where_the_fluid_saturates_in_its_dimension(dim, cutoff_dp):
+@pytest.mark.parametrize("dim,grain_dp,wall_dp", [(2, 1.0, 1.0), (3, 0.5, 1.0)])
+def test_the_default_cutoff_is_where_the_fluid_saturates_for_its_partner(dim, grain_dp,
+                                                                          wall_dp):
     """With lubrication_cutoff = None the correction starts at the gap under which the SPH
-    squeeze force saturates (validation/report/lubrication.md: g_s = 0.93-1.38 dp for
-    disks, 0.50 dp for two spheres), so a 3D film is not corrected where the fluid still
-    holds it: a sphere pair 0.75 dp apart feels no correction, at 0.4 dp the formula's."""
+    squeeze force saturates against the partner (validation/report/lubrication.md: g_s =
+    0.93-1.38 dp for disks and disk-wall; 0.50 dp for two spheres, 1.0-1.2 dp for a
+    sphere and a wall), so a 3D film between grains is not corrected where the fluid
+    still holds it: a sphere pair 0.75 dp apart feels no correction, at 0.4 dp the
+    formula's; a sphere 0.75 dp above a floor feels the formula's with the wall's cutoff."""
     Ball = shapes.Disk if dim == 2 else shapes.Sphere
     formula = squeeze_2d if dim == 2 else squeeze_3d
     dp = 0.01
     s = _dry(dim)
     s.lubrication_cutoff = None
+    s.add_wall(Plane((0, 0, 0), (0, 0, 1), (-0.2, -0.5, 0), (1.0, 0.5, 0)) if dim == 3 else
+               Plane((0, 0, 0), (0, 0, 1), (-0.2, 0, 0), (1.0, 0, 0)), name="floor")
     for k, gap_dp in enumerate((0.75, 0.4)):
         x = 0.3 * k
         s.add_grain(Ball(0.04), density=2000.0, position=(x, 0, 0.3), velocity=(0.01, 0, 0),
                     name=f"l{k}")
         s.add_grain(Ball(0.04), density=2000.0, position=(x + 0.08 + gap_dp * dp, 0, 0.3),
                     velocity=(-0.01, 0, 0), name=f"r{k}")
+    s.add_grain(Ball(0.04), density=2000.0, position=(0.7, 0, 0.04 + 0.75 * dp),
+                velocity=(0, 0, -0.01), name="floored")
     f, _, _, info = _contact_forces(s)
-    assert info["contact"]["lubrication"]["cutoff"] == pytest.approx(cutoff_dp * dp)
-    expected = formula(0.0075, 0.02, cutoff_dp * dp) * 0.02 if cutoff_dp > 0.75 else 0.0
+    assert info["contact"]["lubrication"]["cutoff"] == pytest.approx(grain_dp * dp)
+    assert info["contact"]["lubrication"]["wall_cutoff"] == pytest.approx(wall_dp * dp)
+    expected = formula(0.0075, 0.02, grain_dp * dp) * 0.02 if grain_dp > 0.75 else 0.0
     assert f["r0"][0] == pytest.approx(expected, rel=1e-12, abs=1e-15)
-    assert f["r1"][0] == pytest.approx(formula(0.004, 0.02, cutoff_dp * dp) * 0.02, rel=1e-12)
+    assert f["r1"][0] == pytest.approx(formula(0.004, 0.02, grain_dp * dp) * 0.02, rel=1e-12)
+    # a wall's a* is the grain's radius
+    assert f["floored"][2] == pytest.approx(formula(0.0075, 0.04, wall_dp * dp) * 0.01,
+                                            rel=1e-12)
+
+
+def test_a_cutoff_per_partner_is_taken_and_a_bad_one_is_named():
+    """lubrication_cutoff = {'grain': m, 'wall': m} sets each partner's cutoff; a dict
+    without both partners is refused with a message naming the parameter."""
+    s = _dry(3)
+    s.lubrication_cutoff = {"grain": 0.003, "wall": 0.012}
+    s.add_grain(shapes.Sphere(0.04), density=2000.0, position=(0.0, 0, 0.3), name="a")
+    s.add_grain(shapes.Sphere(0.04), density=2000.0, position=(0.2, 0, 0.3), name="b")
+    s.domain = ((-0.3, -0.3, 0), (0.5, 0.3, 0.6))
+    info = build(s)[2]
+    assert info["contact"]["lubrication"]["cutoff"] == 0.003
+    assert info["contact"]["lubrication"]["wall_cutoff"] == 0.012
+    s.lubrication_cutoff = {"grain": 0.003}
+    with pytest.raises(SceneError, match="lubrication_cutoff.*'wall'"):
+        build(s)

@@ -11,8 +11,9 @@
    uses (build.py: lubrication_cutoff) against the lubrication force, on the same runs
    (the correction is a function of the gap and the approach speed, both prescribed).
 3. The same in 3D (cases/squeeze_spheres_3d.py): two spheres, and a sphere and a wall, at
-   a/dp = 4 from a 3 dp gap (~30 min a run on one thread): whether the 2D cutoff holds
-   for the 3D film (6 pi mu a*^2 v / g).
+   a/dp = 4 from a 3 dp gap (~25 min a run on one thread), and a sphere and a wall at
+   a/dp = 2 and 3 (a* = 2 and 3 dp, 5 and 10 min): where the 3D film (6 pi mu a*^2 v / g)
+   saturates against each partner, and whether the partner or a* sets it.
 
 Every run goes to validation/runs/lubrication/<name>/ on one thread; a run whose
 summary.json exists there (or in validation/archive/) is read, not run again.
@@ -57,6 +58,9 @@ RUNS = {
 RUNS_3D = {
     "sphere_n4": {"n_radius": 4, "gap_start_dp": 3.0},
     "sphere_wall_n4": {"n_radius": 4, "partner": "wall", "gap_start_dp": 3.0},
+    # a sphere and a wall at a* = 2 and 3 dp: whether g_s follows a* or the partner
+    "sphere_wall_n2": {"n_radius": 2, "partner": "wall", "gap_start_dp": 3.0},
+    "sphere_wall_n3": {"n_radius": 3, "partner": "wall", "gap_start_dp": 3.0},
 }
 CASE_3D = "squeeze_spheres_3d"
 
@@ -152,12 +156,17 @@ def is_3d(s):
     return s.get("case") == CASE_3D
 
 
+def cutoff_partner(s):
+    """The key of build.LUBRICATION_CUTOFF_DP the run's pair takes: 'wall' or 'grain'."""
+    return "wall" if s["params"].get("partner") == "wall" else "grain"
+
+
 def corrected(s):
     """(gap, SPH force + the correction at the scene's default cutoff) of run summary s."""
     p = s["params"]
     dp = p["dp"]
     gap = np.array(s["gap_dp"]) * dp
-    cut = LUBRICATION_CUTOFF_DP[3 if is_3d(s) else 2] * dp
+    cut = LUBRICATION_CUTOFF_DP[3 if is_3d(s) else 2][cutoff_partner(s)] * dp
     v = pair(p, s["a"])[1]
     g = np.maximum(gap, 0.01 * s["astar"])
     law = lubrication_force_3d if is_3d(s) else lubrication_force
@@ -200,8 +209,9 @@ def _findings(rows):
             f"g_< = {lo(9):.2f}-{hi(9):.2f} dp (c0 = 0.5; larger for larger a*) and "
             f"saturates under ~1 dp: at the smallest gaps it is {lo(10):.3f}-{hi(10):.3f} of "
             f"the film's force, i.e. the film's force at g_s = {lo(11):.2f}-{hi(11):.2f} dp. "
-            + _c0_reading(rows) + f" With the correction under g_c = {LUBRICATION_CUTOFF_DP[2]:g} dp the force "
-            f"is {lo(col[0.25]):.3f}-{hi(col[0.25]):.3f} of the film's at 0.25 dp and "
+            + _c0_reading(rows) + " With the correction under g_c = "
+            f"{LUBRICATION_CUTOFF_DP[2]['grain']:g} dp the force is {lo(col[0.25]):.3f}-"
+            f"{hi(col[0.25]):.3f} of the film's at 0.25 dp and "
             f"{lo(col[0.5]):.3f}-{hi(col[0.5]):.3f} at 0.5 dp, but {lo(col[1.0]):.2f}-"
             f"{hi(col[1.0]):.2f} at the cutoff: between g_c and g_< the SPH part is short of "
             f"the film and the correction does not act (a blend that knew the SPH part per "
@@ -238,18 +248,22 @@ def _row(name, s):
 
 def _findings_3d(rows3, rows2):
     """The 3D runs against the 2D ones of the same a* (c0 = 0.5): where the fluid's force
-    saturates, and how the 3D cutoff corrects it next to the 2D one's worst."""
+    saturates against a sphere and against a wall, and how each partner's cutoff corrects
+    it next to the 2D runs' worst."""
     if not rows3:
         return ("3D (cases/squeeze_spheres_3d.py): not run yet (`python "
                 "validation/lubrication.py`, ~30 min a run on one thread).")
     col = CORRECTED_COLUMN
     worst2 = {x: max(abs(r[col[x]] - 1.0) for r in rows2 if r[4] == 0.5) for x in (0.25, 0.5)}
-    cut3, cut2 = LUBRICATION_CUTOFF_DP[3], LUBRICATION_CUTOFF_DP[2]
-    # what the 2D cutoff would add at 0.25 and 0.5 dp on top of the 3D one: the 1/g film's
-    # F(g) (1/g3 - 1/g2) g over F(g)
-    extra = {x: x * (1.0 / cut3 - 1.0 / cut2) for x in (0.25, 0.5)}
+    cut3 = LUBRICATION_CUTOFF_DP[3]
+    other = {"wall": "grain", "grain": "wall"}
     parts = []
     for r in rows3:
+        key = "wall" if r[1] == "wall" else "grain"
+        mine, theirs = cut3[key], cut3[other[key]]
+        # the 1/g film: the correction under cutoff c is F_lub (1 - g/c) for g < c, so the
+        # other partner's cutoff moves the corrected ratio at x by x (1/mine - 1/theirs)
+        swapped = {x: r[col[x]] + x * (1.0 / mine - 1.0 / theirs) for x in (0.25, 0.5)}
         twin = next((q for q in rows2 if (q[1] == "wall") == (r[1] == "wall") and q[3] == r[3]
                      and q[4] == r[4]), None)
         parts.append(f"{r[0]} (a* = {r[3]:g} dp): below the film under g_< = {r[9]:.2f} dp, "
@@ -257,23 +271,38 @@ def _findings_3d(rows3, rows2):
                      + (f" (2D at the same a*: {twin[9]:.2f} and {twin[11]:.2f} dp)" if twin
                         else "")
                      + f"; F_sph / F_lub {r[6]:.2f} at 1 dp and {r[7]:.2f} at 2 dp; corrected "
-                     f"under g_c = {cut3:g} dp {r[col[0.25]]:.3f} / {r[col[0.5]]:.3f} of the "
-                     f"film at 0.25 / 0.5 dp (the 2D cutoff, {cut2:g} dp, would give "
-                     f"{r[col[0.25]] + extra[0.25]:.3f} / {r[col[0.5]] + extra[0.5]:.3f})")
+                     f"under its g_c = {mine:g} dp {r[col[0.25]]:.3f} / {r[col[0.5]]:.3f} of "
+                     f"the film at 0.25 / 0.5 dp (under the {theirs:g} dp of the other "
+                     f"partner: {swapped[0.25]:.3f} / {swapped[0.5]:.3f})")
     as_good = all(abs(r[col[x]] - 1.0) <= worst2[x] + 1e-9 for r in rows3 for x in worst2)
+    gs = {}
+    for r in rows3:
+        gs.setdefault("wall" if r[1] == "wall" else "grain", []).append((r[3], r[11]))
+    reading = ""
+    if "wall" in gs and "grain" in gs:
+        same = [(a, g, w) for a, g in gs["grain"] for b, w in gs["wall"] if a == b]
+        walls = [w for _, w in gs["wall"]]
+        reading = (f"Against a wall the fluid saturates at g_s = {min(walls):.2f}-"
+                   f"{max(walls):.2f} dp over a* = {min(a for a, _ in gs['wall']):g}-"
+                   f"{max(a for a, _ in gs['wall']):g} dp, against a sphere at "
+                   + ", ".join(f"{g:.2f} dp (a* = {a:g} dp)" for a, g in gs["grain"])
+                   + (f"; at the same a* = {same[0][0]:g} dp the wall's g_s is "
+                      f"{same[0][2] / same[0][1]:.1f} times the sphere pair's, so the partner, "
+                      "not a*, sets it" if same else "")
+                   + ": the 3D cutoff is the partner's own g_s. ")
     return ("3D (spheres, cases/squeeze_spheres_3d.py, film 6 pi mu a*^2 v / g, box 6 a): "
-            + "; ".join(parts) + ". The SPH fluid holds the 3D film to smaller gaps than the "
-            "2D one, so the 3D cutoff is set at its own g_s. "
-            "Above g_s the SPH force is above the leading term, which leaves out the film's "
+            + "; ".join(parts) + ". " + reading
+            + "Above g_s the SPH force is above the leading term, which leaves out the film's "
             "next terms (Jeffrey & Onishi 1984: of relative order (g/a*) log(a*/g)) and the "
             "spheres' own drag in the box: there it is a lower bound, not the reference. "
-            + (f"Under the {cut3:g} dp cutoff the 3D film at 0.25 and 0.5 dp is as close to "
+            + ("Under the partners' cutoffs the 3D film at 0.25 and 0.5 dp is as close to "
                "lubrication as the 2D runs' worst" if as_good else
-               f"Under the {cut3:g} dp cutoff the 3D film at 0.25 or 0.5 dp is further from "
+               "Under the partners' cutoffs the 3D film at 0.25 or 0.5 dp is further from "
                "lubrication than the 2D runs' worst")
-            + f" ({100 * worst2[0.25]:.1f} and {100 * worst2[0.5]:.1f} % off). One pair of "
-            "spheres calibrates it; the sphere-wall run (a* = 4 dp, ~1 h on one thread) is "
-            "not made yet.")
+            + f" ({100 * worst2[0.25]:.1f} and {100 * worst2[0.5]:.1f} % off). The sphere "
+            "pair rests on one a* (2 dp: a larger pair, a = 8 dp, would be ~7 times the "
+            "cost); the wall runs at a/dp = 2 and 3 resolve the sphere coarsely and serve to "
+            "separate a* from the partner.")
 
 
 def report(runs, drains):
@@ -302,10 +331,11 @@ def report(runs, drains):
         slope, icpt = np.polyfit(x, y, 1)
         text += [f"Fit over the c0 = 0.5 runs: g_s / dp = {math.exp(icpt):.3f} (a*/dp)^"
                  f"{slope:.3f}: g_s depends weakly on a*, so the cutoff is a fixed "
-                 f"g_c = {LUBRICATION_CUTOFF_DP[2]:g} dp in 2D (build.LUBRICATION_CUTOFF_DP).", ""]
+                 f"g_c = {LUBRICATION_CUTOFF_DP[2]['grain']:g} dp in 2D for both partners "
+                 f"(build.LUBRICATION_CUTOFF_DP).", ""]
     text += [_findings(rows), ""]
     if rows3:
-        text += ["3D (two spheres):", "", table(COLUMNS, rows3), ""]
+        text += ["3D (two spheres, and a sphere and a wall):", "", table(COLUMNS, rows3), ""]
     text += [_findings_3d(rows3, rows), "", drain_text(drains), ""]
     write_section("lubrication", "\n".join(text), {"runs": rows, "runs_3d": rows3, "fit": fit})
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))

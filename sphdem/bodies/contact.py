@@ -34,8 +34,9 @@ about each centre of mass with minimum-image offsets across periodic axes.
 Lubrication (grain_lubrication = 'squeeze'): the fluid a gap under ~dp cannot hold also
 cannot drain: the SPH squeeze force between two disks saturates below ~1 dp (at the value
 lubrication gives there; validation/lubrication.py) while the film's grows without bound.
-For disks and spheres within `cutoff` of each other or of a wall (a plane, a* = R) the
-missing part of the leading squeeze term is added along the normal,
+For disks and spheres within `cutoff` of each other or of a wall (a plane, a* = R; each
+partner has its own cutoff, where the SPH film saturates against it) the missing part of
+the leading squeeze term is added along the normal,
   2D  F = -3 sqrt(2) pi mu a*^(3/2) (g^(-3/2) - cutoff^(-3/2)) v_n n   per unit length
   3D  F = -6 pi mu a*^2 (1/g - 1/cutoff) v_n n
 (the Reynolds equation for the gap g + x^2 / 2a*: 2D integrated here, 3D Brenner 1961 /
@@ -105,12 +106,13 @@ LUB_STEP = 0.25         # the squeeze damper's cap: c dt_contact / m* at most th
 
 
 @njit(cache=True, inline="always")
-def lubrication_coefficient(gap, rstar, mstar, lub, law3d):
+def lubrication_coefficient(gap, rstar, mstar, cut, lub, law3d):
     """c in F = -c v_n n of the squeeze correction (module docstring) at surface gap `gap`
-    for the reduced radius rstar and mass mstar, capped at LUB_STEP mstar / dt_contact;
-    lub = (mu, cutoff, min_gap as a fraction of rstar, dt_contact)."""
-    mu, cut = lub[0], lub[1]
-    g = max(gap, lub[2] * rstar)
+    for the reduced radius rstar and mass mstar, under the cutoff `cut` (the pair's or the
+    wall's), capped at LUB_STEP mstar / dt_contact; lub = (mu, pair cutoff, wall cutoff,
+    min_gap as a fraction of rstar, dt_contact)."""
+    mu = lub[0]
+    g = max(gap, lub[3] * rstar)
     if g >= cut:
         return 0.0
     if law3d:
@@ -118,7 +120,7 @@ def lubrication_coefficient(gap, rstar, mstar, lub, law3d):
     else:
         c = 3.0 * math.sqrt(2.0) * math.pi * mu * rstar * math.sqrt(rstar) * (
             g ** -1.5 - cut ** -1.5)
-    return min(c, LUB_STEP * mstar / lub[3])
+    return min(c, LUB_STEP * mstar / lub[4])
 
 
 # -- small vector helpers -------------------------------------------------------------
@@ -588,7 +590,7 @@ def wall_contacts(first_row, centre, vel, omega, vel_d, omega_d, radius, bound, 
                   torque, count, normal_force, lub_force, nthreads):
     """Every grain against every wall: force and torque into rows first_row + g of
     `force`, `torque` (overwritten), touching walls into count, |F_n| into normal_force;
-    with lub[0] > 0 the squeeze correction of disks and spheres within lub[1] of a wall
+    with lub[0] > 0 the squeeze correction of disks and spheres within lub[2] of a wall
     (in force, and apart in lub_force, overwritten)."""
     ng = radius.size
     nw = wall_kind.size
@@ -621,13 +623,13 @@ def wall_contacts(first_row, centre, vel, omega, vel_d, omega_d, radius, bound, 
                 if kind[g] == SPHERE_GRAIN:
                     for d in range(3):
                         p[d] = (centre[b, d] - wall_shift[w, d]) * mask3[d]
-                    dist = wall_distance(wall_kind[w], wall_par[w], p, radius[g] + lub[1],
+                    dist = wall_distance(wall_kind[w], wall_par[w], p, radius[g] + lub[2],
                                          grad, geo)
                     delta = radius[g] - dist
                     if dist >= BIG or dist < -radius[g]:
                         delta = 0.0
                     else:
-                        lubricated = lub[0] > 0.0 and -delta < lub[1]
+                        lubricated = lub[0] > 0.0 and -delta < lub[2]
                     for d in range(3):
                         n[d] = -grad[d] * mask3[d]
                         arm[d] = n[d] * (radius[g] - 0.5 * delta)
@@ -643,7 +645,7 @@ def wall_contacts(first_row, centre, vel, omega, vel_d, omega_d, radius, bound, 
                 if lubricated:
                     # the wall is a plane to the film: a* = R
                     c = lubrication_coefficient(-delta, radius[g], 1.0 / max(inv_mass[g], 1e-300),
-                                                lub, law3d)
+                                                lub[2], lub, law3d)
                     vn = 0.0
                     for d in range(3):
                         vn += (vel[b, d] - wall_vel[w, d]) * mask3[d] * n[d]
@@ -957,7 +959,7 @@ def pair_contacts(first_row, start, partner, xi, on, centre, vel, omega, vel_d, 
                 if lubricated:
                     c = lubrication_coefficient(-delta, rstar,
                                                 1.0 / max(inv_mass[i] + inv_mass[j], 1e-300),
-                                                lub, law3d)
+                                                lub[1], lub, law3d)
                     vn = _dot(vrel, n)
                     for d in range(3):
                         pair_lub[k, d] = -c * vn * n[d]
@@ -1197,8 +1199,9 @@ class Contacts:
         self.wall_kind, self.wall_par = s["wall_kind"], s["wall_par"]
         self.wall_mat, self.wall_body = s["wall_material"], s["wall_body"]
         self.skin = 0.2 * s["bound_min"]
-        # (mu, cutoff, min_gap / a*) of the squeeze correction; mu = 0: none
-        self.lub = s.get("lubrication", np.zeros(4))
+        # (mu, pair cutoff, wall cutoff, min_gap / a*, dt_contact) of the squeeze
+        # correction; mu = 0: none
+        self.lub = s.get("lubrication", np.zeros(5))
         self.lub_reach = float(self.lub[1]) if self.lub[0] > 0 else 0.0
         # pairs within the cutoff of each other stay listed until one moved skin / 2
         self.list_reach = self.skin + self.lub_reach
@@ -1399,12 +1402,13 @@ def contact_setup(grains, walls, dim, first_row, rolling, steps_per_contact, imp
     """The constant part of a scene's contacts. `grains`: dicts with radius, mass,
     inertia_scalar, material (Material); `walls`: dicts with kind, par (12), material,
     body (row); a 'mesh' wall's par[0] indexes `meshes` (closed trimesh meshes);
-    `lubrication`: None or (mu, cutoff, min_gap as a fraction of a*) of the squeeze
-    correction. Returns the arrays `Contacts` uses, the contact time step and what it
-    is limited by (and, under "lubrication", (mu, cutoff, min_gap, dt_contact))."""
-    lub = np.zeros(4)
+    `lubrication`: None or (mu, pair cutoff, wall cutoff, min_gap as a fraction of a*) of
+    the squeeze correction. Returns the arrays `Contacts` uses, the contact time step and
+    what it is limited by (and, under "lubrication", (mu, pair cutoff, wall cutoff,
+    min_gap, dt_contact))."""
+    lub = np.zeros(5)
     if lubrication is not None:
-        lub[:3] = lubrication
+        lub[:4] = lubrication
     mats = []
     for item in list(grains) + list(walls):
         if item["material"] not in mats:
@@ -1460,7 +1464,7 @@ def contact_setup(grains, walls, dim, first_row, rolling, steps_per_contact, imp
                f"{peak[0] / peak[1]:.2%} of the radius of {why.split(' against')[0]}, "
                f"{stiffness_scale ** (-0.4 if dim == 3 else -0.5):.3g} x the true overlap")
     dt_contact = worst / steps_per_contact
-    lub[3] = dt_contact
+    lub[4] = dt_contact
     geometry = _levelset_arrays(grains)
     kinds = np.array([WALL_KINDS[w["kind"]] for w in walls], np.int64)
     par = np.array([w["par"] for w in walls], float).reshape(len(walls), 12)
