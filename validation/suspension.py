@@ -45,10 +45,10 @@ LEVELS = {
            "set": ("t_visc=1",)},
     # at the steady-state length of d8_long (~8 h a run on one thread: spread over
     # sessions, each run continues from its checkpoint); the pure fluid settles by t_visc 1
-    # at phi = 0.4 a second packing (seed 2): the 8 to 16 dp change measured on one
-    # packing moved the target's verdict, so it is checked on another
+    # at phi = 0.4 a second and a third packing (seeds 2, 3): the 8 to 16 dp change
+    # measured on one packing moved the target's verdict, so it is checked on others
     "d16": {"n_diameter": 16, "phi": (0.2, 0.4), "seed": (1,), "set": ("t_visc=4",),
-            "pure_set": ("t_visc=1",), "more_seeds": {0.4: (2,)}},
+            "pure_set": ("t_visc=1",), "more_seeds": {0.4: (2, 3)}},
     # the resolution study at d8's protocol (t_visc = 1, seed 1: the packings of d6 and d8
     # scaled), ~2 h a run on one thread; its pure fluid is d16's (t_visc = 1)
     "d16_short": {"n_diameter": 16, "phi": (0.2, 0.4), "seed": (1,), "set": ("t_visc=1",),
