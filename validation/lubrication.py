@@ -314,6 +314,9 @@ def report(runs, drains):
         rows.append(_row(name, s))
         if s["params"]["c0"] == 0.5:
             fit.append((s["astar"] / s["params"]["dp"], s["saturation_gap_dp"]))
+    # the same order however the runs were found: by partner, a/dp, c0
+    rows.sort(key=lambda r: (r[1], r[2], r[4]))
+    rows3.sort(key=lambda r: (r[1], r[2], r[4]))
     text = ["## Squeeze films under the resolution (grain_lubrication)", "",
             "Two disks (or a disk and a wall) prescribed to approach at Re = 0.02 in a closed "
             "box (cases/squeeze_disks_2d.py); F_sph / F_lub is the fluid's force over the "
