@@ -3,6 +3,7 @@ parameters, fills the body table (walls, then grains). What the scene does not d
 costs nothing: no walls -> no wall arrays in the passes, no mDBC walls -> no mDBC pass, no
 grains -> no body arrays and no body pass."""
 import math
+import numbers
 
 import numpy as np
 
@@ -613,12 +614,17 @@ def _lubrication(scene, items):
         cutoffs = dict(declared)
     else:
         cutoffs = {"grain": declared, "wall": declared}
-    if set(cutoffs) != {"grain", "wall"} or not all(
-            isinstance(c, (int, float)) and c > 0 for c in cutoffs.values()):
-        raise SceneError(f"lubrication_cutoff={declared!r}: the gap (m) below which the "
-                         f"squeeze correction acts must be > 0, one for both partners or "
-                         f"{{'grain': m, 'wall': m}} (None: {default['grain']:g} dp between "
-                         f"grains and {default['wall']:g} dp from a wall in {scene.dim}D)")
+    wrong = ([f"missing {k!r}" for k in ("grain", "wall") if k not in cutoffs]
+             + [f"unknown {k!r}" for k in cutoffs if k not in ("grain", "wall")]
+             + [f"{k!r} is {c!r}" for k, c in cutoffs.items()
+                if isinstance(c, bool) or not isinstance(c, numbers.Real)
+                or not (math.isfinite(c) and c > 0)])
+    if wrong:
+        raise SceneError(f"lubrication_cutoff={declared!r} ({'; '.join(wrong)}): the gap (m) "
+                         f"below which the squeeze correction acts must be finite and > 0, "
+                         f"one for both partners or {{'grain': m, 'wall': m}} (None: "
+                         f"{default['grain']:g} dp between grains and {default['wall']:g} dp "
+                         f"from a wall in {scene.dim}D)")
     if not (isinstance(scene.lubrication_min_gap, (int, float))
             and 0 < scene.lubrication_min_gap < 1):
         raise SceneError(f"lubrication_min_gap={scene.lubrication_min_gap!r}: the smallest "

@@ -140,6 +140,42 @@ def test_two_disks_damped_by_the_squeeze_stop_where_the_closed_form_says():
     assert np.abs(inside[:, 1] - expected).max() < 0.01 * v0
 
 
+def test_a_sphere_damped_by_the_wall_film_stops_where_the_closed_form_says():
+    """A free sphere (R = 0.04 m, 2000 kg/m^3) approaching a floor at v0 from inside the
+    wall's cutoff, far beyond the pairs' (cutoffs {'grain': 0.1 mm, 'wall': 8 mm}), no fluid:
+    m dv/dg = c(g) with c = K (1/g - 1/g_c), K = 6 pi mu R^2 (a* = R), gives
+    m (v0 - v) = K (ln(g0/g) - (g0 - g)/g_c); the run stops at the gap where v = 0 (within
+    0.5 %), so the film is integrated in contact sub-steps out to the wall's cutoff, not
+    the pairs' (one sub-step of the fluid's dt there)."""
+    R, rho, cut, g0 = 0.04, 2000.0, 0.008, 0.0072
+    m = rho * 4.0 / 3.0 * math.pi * R ** 3
+    K = 6 * math.pi * MU * R * R
+
+    def lost(g):       # m (v0 - v(g)) / K
+        return math.log(g0 / g) - (g0 - g) / cut
+
+    g_stop = 0.0015
+    v0 = K * lost(g_stop) / m
+    s = _dry(3)
+    s.lubrication_cutoff = {"grain": 1e-4, "wall": cut}
+    s.add_wall(Plane((0, 0, 0), (0, 0, 1), (-0.3, -0.3, 0), (0.3, 0.3, 0)), name="floor")
+    s.add_grain(shapes.Sphere(R), density=rho, position=(0.0, 0.0, R + g0),
+                velocity=(0, 0, -v0), name="ball")
+    s.domain = ((-0.3, -0.3, -0.05), (0.3, 0.3, 0.3))
+    params, state, _ = build(s)
+    st = Stepper(params, state)
+    b = state.bodies
+    k = params.body_names.index("ball")
+    gaps = []
+    for _ in range(20000):
+        st.step()
+        gaps.append(b["centre"][k, 2] - R)
+        if -b["vel"][k, 2] < 1e-4 * v0:
+            break
+    assert -b["vel"][k, 2] < 1e-4 * v0, f"not stopped after {len(gaps)} steps"
+    assert min(gaps) == pytest.approx(g_stop, rel=5e-3)
+
+
 def test_bad_lubrication_input_names_the_fix():
     s = _dry(2)
     s.add_grain(shapes.Disk(0.04), density=2000.0, position=(0.0, 0, 0.3), name="a")
@@ -226,7 +262,8 @@ def test_the_default_cutoff_is_where_the_fluid_saturates_for_its_partner(dim, gr
 
 def test_a_cutoff_per_partner_is_taken_and_a_bad_one_is_named():
     """lubrication_cutoff = {'grain': m, 'wall': m} sets each partner's cutoff; a dict
-    without both partners is refused with a message naming the parameter."""
+    without both partners, with an unknown key, an infinite gap or a bool is refused with
+    a message naming the parameter and what is wrong with it."""
     s = _dry(3)
     s.lubrication_cutoff = {"grain": 0.003, "wall": 0.012}
     s.add_grain(shapes.Sphere(0.04), density=2000.0, position=(0.0, 0, 0.3), name="a")
@@ -235,6 +272,10 @@ def test_a_cutoff_per_partner_is_taken_and_a_bad_one_is_named():
     info = build(s)[2]
     assert info["contact"]["lubrication"]["cutoff"] == 0.003
     assert info["contact"]["lubrication"]["wall_cutoff"] == 0.012
-    s.lubrication_cutoff = {"grain": 0.003}
-    with pytest.raises(SceneError, match="lubrication_cutoff.*'wall'"):
-        build(s)
+    for bad, why in (({"grain": 0.003}, "missing 'wall'"),
+                     ({"grains": 0.003, "wall": 0.01}, "unknown 'grains'"),
+                     ({"grain": math.inf, "wall": 0.01}, "'grain' is inf"),
+                     (True, "'grain' is True")):
+        s.lubrication_cutoff = bad
+        with pytest.raises(SceneError, match=f"lubrication_cutoff=.*{why}"):
+            build(s)

@@ -1203,6 +1203,8 @@ class Contacts:
         # correction; mu = 0: none
         self.lub = s.get("lubrication", np.zeros(5))
         self.lub_reach = float(self.lub[1]) if self.lub[0] > 0 else 0.0
+        # the farther of the two cutoffs: no film acts beyond it, from a grain or a wall
+        self.film_reach = float(max(self.lub[1], self.lub[2])) if self.lub[0] > 0 else 0.0
         # pairs within the cutoff of each other stay listed until one moved skin / 2
         self.list_reach = self.skin + self.lub_reach
         diameter = 2.0 * float(self.bound[s["kind"] >= 0].max()) + self.list_reach

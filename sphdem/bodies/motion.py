@@ -207,7 +207,7 @@ class RigidBodies:
             rows = c.first + np.arange(c.ng)
             accel = np.linalg.norm(held_force[rows], axis=1) / b["mass"][rows]
             reach = 2.0 * (self.max_speed() * dt + 0.5 * float(accel.max()) * dt * dt)
-            if c.gap(2.0 * reach + c.lub_reach) > reach + c.lub_reach:
+            if c.gap(2.0 * reach + c.film_reach) > reach + c.film_reach:
                 nsub = 1
         motion = self._wall_contact_velocity(t + 0.5 * dt, surface=False)
         wall_vel = self._wall_contact_velocity(t + 0.5 * dt)
