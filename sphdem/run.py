@@ -222,7 +222,13 @@ class Simulation:
                 "probes": {k: v["rows"] for k, v in self.probes.series.items()},
                 "next_probe": self.next_probe, "next_frame": self.next_frame,
                 "n_particles": self.stepper.state.n,
+                "lubrication_cutoffs": self._lubrication_cutoffs(),
                 **{key: getattr(self.params, key) for key in RESTART_SCHEMES}}
+
+    def _lubrication_cutoffs(self):
+        """[pair, wall] cutoff (m) of the squeeze correction, None without it."""
+        lub = self.info.get("contact", {}).get("lubrication")
+        return None if lub is None else [lub["cutoff"], lub["wall_cutoff"]]
 
     def _restore(self, directory):
         arrays, t, step, book, bodies, carried = read_restart(directory)
@@ -235,6 +241,16 @@ class Simulation:
                     f"resumed with {key}={now!r} from a checkpoint written with "
                     f"{written!r}: the run changes scheme at t = {t:.6g} s ({what}); set "
                     f"scene.{key} = {written!r} to continue as it started")
+        # checkpoints written before the cutoffs were recorded (2026-12-25) say nothing
+        written, now = book.get("lubrication_cutoffs"), self._lubrication_cutoffs()
+        if written is not None and now is not None and not np.allclose(written, now,
+                                                                       rtol=1e-12, atol=0):
+            self.info.setdefault("warnings", []).append(
+                f"resumed with the squeeze cutoffs (grain, wall) = {now[0]:.4g}, {now[1]:.4g} m "
+                f"from a checkpoint written with {written[0]:.4g}, {written[1]:.4g} m: the "
+                f"films act over other gaps from t = {t:.6g} s; set scene.lubrication_cutoff "
+                f"= {{'grain': {written[0]!r}, 'wall': {written[1]!r}}} to continue as it "
+                f"started")
         st = self.stepper.state
         if arrays["pos"].shape != st.arrays["pos"].shape:
             old = book.get("case_params", {})

@@ -254,6 +254,27 @@ def _bouncing_tank(t_end, material=SOFT, rolling="none", lubrication="none"):
     return s
 
 
+def test_a_restart_under_other_squeeze_cutoffs_says_so(tmp_path):
+    """The checkpoint records the squeeze cutoffs (grain, wall): the lubricated tank resumed
+    with a wall cutoff of 2 dp instead of its 1 dp warns, naming both and the setting that
+    continues as it started; resumed as it started, it does not."""
+    from sphdem.run import Simulation
+    half = Simulation(_bouncing_tank(0.05, lubrication="squeeze"), out=str(tmp_path / "half"),
+                      progress=False, write_vtk=False)
+    half.run()
+    warned = {}
+    for label, cutoff in (("same", None), ("other", {"grain": 0.01, "wall": 0.02})):
+        s = _bouncing_tank(0.1, lubrication="squeeze")
+        s.lubrication_cutoff = cutoff
+        rest = Simulation(s, out=str(tmp_path / label), progress=False, write_vtk=False)
+        rest.run(restart=str(tmp_path / "half"))
+        warned[label] = [w for w in rest.info.get("warnings", []) if "squeeze cutoffs" in w]
+    assert warned["same"] == []
+    assert len(warned["other"]) == 1
+    assert "0.01, 0.02 m" in warned["other"][0] and "0.01, 0.01 m" in warned["other"][0]
+    assert "'wall': 0.01" in warned["other"][0]
+
+
 @pytest.mark.parametrize("variant", ["plain", "old_history", "rolling_spring", "squeeze"])
 def test_restart_continues_bit_for_bit(tmp_path, variant):
     """Disks bouncing in a tank under gravity: a run restarted from its checkpoint ends
