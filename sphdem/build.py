@@ -38,8 +38,9 @@ OVERLAP_TOLERANCE = 0.1
 # the gap below which the SPH squeeze force stops growing, by dimension and partner (a
 # grain or a wall): lubrication's force equals the saturated SPH one at 0.93-1.38 dp for
 # a* = 2-8 dp, disk pairs and disk-wall, c0 = 0.5 m/s (0.93-1.50 dp over c0 = 0.1-2 at
-# a* = 2 dp); at 0.50 dp for two spheres of a* = 2 dp, whose 1/g film the fluid holds
-# closer, but at 1.0-1.2 dp for a sphere and a wall at a* = 2-4 dp (validation/lubrication.py)
+# a* = 2 dp); at 0.46-0.50 dp for two spheres of a* = 1.5-2 dp, whose 1/g film the fluid
+# holds closer, but at 1.0-1.2 dp for a sphere and a wall at a* = 2-4 dp
+# (validation/lubrication.py)
 LUBRICATION_CUTOFF_DP = {2: {"grain": 1.0, "wall": 1.0}, 3: {"grain": 0.5, "wall": 1.0}}
 
 

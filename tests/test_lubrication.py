@@ -230,7 +230,7 @@ def test_the_default_cutoff_is_where_the_fluid_saturates_for_its_partner(dim, gr
                                                                           wall_dp):
     """With lubrication_cutoff = None the correction starts at the gap under which the SPH
     squeeze force saturates against the partner (validation/report/lubrication.md: g_s =
-    0.93-1.38 dp for disks and disk-wall; 0.50 dp for two spheres, 1.0-1.2 dp for a
+    0.93-1.38 dp for disks and disk-wall; 0.46-0.50 dp for two spheres, 1.0-1.2 dp for a
     sphere and a wall), so a 3D film between grains is not corrected where the fluid
     still holds it: a sphere pair 0.75 dp apart feels no correction, at 0.4 dp the
     formula's; a sphere 0.75 dp above a floor feels the formula's with the wall's cutoff."""

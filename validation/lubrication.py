@@ -58,7 +58,9 @@ RUNS = {
 RUNS_3D = {
     "sphere_n4": {"n_radius": 4, "gap_start_dp": 3.0},
     "sphere_wall_n4": {"n_radius": 4, "partner": "wall", "gap_start_dp": 3.0},
-    # a sphere and a wall at a* = 2 and 3 dp: whether g_s follows a* or the partner
+    # a sphere pair at a* = 1.5 dp and a sphere and a wall at a* = 2 and 3 dp: whether g_s
+    # follows a* or the partner
+    "sphere_n3": {"n_radius": 3, "gap_start_dp": 3.0},
     "sphere_wall_n2": {"n_radius": 2, "partner": "wall", "gap_start_dp": 3.0},
     "sphere_wall_n3": {"n_radius": 3, "partner": "wall", "gap_start_dp": 3.0},
 }
@@ -300,9 +302,11 @@ def _findings_3d(rows3, rows2):
                "Under the partners' cutoffs the 3D film at 0.25 or 0.5 dp is further from "
                "lubrication than the 2D runs' worst")
             + f" ({100 * worst2[0.25]:.1f} and {100 * worst2[0.5]:.1f} % off). The sphere "
-            "pair rests on one a* (2 dp: a larger pair, a = 8 dp, would be ~7 times the "
-            "cost); the wall runs at a/dp = 2 and 3 resolve the sphere coarsely and serve to "
-            "separate a* from the partner.")
+            "pairs span a* = " + "-".join(f"{a:g}" for a in sorted(x for x, _ in
+                                                            gs.get("grain", ()))) + " dp only "
+            "(a pair at a* = 4 dp, a = 8 dp, would cost ~7 times sphere_n4); the runs at "
+            "a/dp = 2 and 3 resolve the sphere coarsely and serve to separate a* from the "
+            "partner.")
 
 
 def report(runs, drains):
