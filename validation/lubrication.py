@@ -259,9 +259,10 @@ def _findings_3d(rows3, rows2):
     worst2 = {x: max(abs(r[col[x]] - 1.0) for r in rows2 if r[4] == 0.5) for x in (0.25, 0.5)}
     cut3 = LUBRICATION_CUTOFF_DP[3]
     other = {"wall": "grain", "grain": "wall"}
-    parts = []
+    parts, gs = [], {}
     for r in rows3:
         key = "wall" if r[1] == "wall" else "grain"
+        gs.setdefault(key, []).append((r[3], r[11]))
         mine, theirs = cut3[key], cut3[other[key]]
         # the 1/g film: the correction under cutoff c is F_lub (1 - g/c) for g < c, so the
         # other partner's cutoff moves the corrected ratio at x by x (1/mine - 1/theirs)
@@ -277,9 +278,6 @@ def _findings_3d(rows3, rows2):
                      f"the film at 0.25 / 0.5 dp (under the {theirs:g} dp of the other "
                      f"partner: {swapped[0.25]:.3f} / {swapped[0.5]:.3f})")
     as_good = all(abs(r[col[x]] - 1.0) <= worst2[x] + 1e-9 for r in rows3 for x in worst2)
-    gs = {}
-    for r in rows3:
-        gs.setdefault("wall" if r[1] == "wall" else "grain", []).append((r[3], r[11]))
     reading = ""
     if "wall" in gs and "grain" in gs:
         same = [(a, g, w) for a, g in gs["grain"] for b, w in gs["wall"] if a == b]
